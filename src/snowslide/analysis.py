@@ -1,0 +1,65 @@
+"""Fragments, roof occupancy and run figures (DESIGN §8)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from snowslide.scene.roof import RoofGeometry
+
+
+def fragments(
+    n: int, bond_i: NDArray, bond_j: NDArray, intact: NDArray
+) -> NDArray[np.int32]:
+    """(N,) fragment label of each particle: connected components of intact bonds.
+
+    Labels are numbered by each fragment's lowest particle index (0, 1, ...), so
+    they are stable for a given state.
+    """
+    i, j = bond_i[intact], bond_j[intact]
+    graph = coo_matrix((np.ones(len(i), dtype=np.int8), (i, j)), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    return labels.astype(np.int32)
+
+
+def fragment_sizes(labels: NDArray) -> NDArray[np.int64]:
+    """Particle count of every fragment, largest first."""
+    return np.sort(np.bincount(labels))[::-1]
+
+
+def on_roof(x: NDArray[np.float64], roof: RoofGeometry) -> NDArray[np.bool_]:
+    """True where the centre projects inside a roof face and lies above its plane."""
+    inside = np.zeros(len(x), dtype=np.bool_)
+    for f in range(roof.n_faces):
+        loc = roof.local(f, x)
+        inside |= (
+            (loc[:, 0] >= 0.0)
+            & (loc[:, 0] <= roof.width[f])
+            & (loc[:, 1] >= 0.0)
+            & (loc[:, 1] <= roof.length[f])
+            & (loc[:, 2] > 0.0)
+        )
+    return inside
+
+
+def kinetic_energy(mass, v, inertia, omega) -> float:
+    """Translational + rotational kinetic energy [J]."""
+    return float(
+        0.5 * np.sum(mass * np.einsum("ij,ij->i", v, v))
+        + 0.5 * np.sum(inertia * np.einsum("ij,ij->i", omega, omega))
+    )
+
+
+def block_figures(labels: NDArray, min_block: int = 10) -> dict[str, int | list[int]]:
+    """Blocks (fragments of at least ``min_block`` particles) and loose particles."""
+    sizes = fragment_sizes(labels)
+    blocks = sizes[sizes >= min_block]
+    return {
+        "fragments": int(len(sizes)),
+        "blocks": int(len(blocks)),
+        "block_sizes": [int(s) for s in blocks],
+        "single_particles": int(np.sum(sizes == 1)),
+        "largest_fragment": int(sizes[0]) if len(sizes) else 0,
+    }

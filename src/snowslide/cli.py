@@ -1,0 +1,117 @@
+"""Command line: ``snowslide run|info|...`` (DESIGN §8).
+
+Bad input never prints a traceback: configuration errors exit with status 2
+and one line naming the key, the value and what is allowed; a run that cannot
+go on exits with status 1 and says why.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from snowslide.config import Scenario, ScenarioError, parse_override
+
+EXIT_FAILED, EXIT_USAGE = 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, status 2, as argparse does
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def load_scenario(path: str | None, sets: Sequence[str]) -> Scenario:
+    scenario = Scenario.from_toml(path) if path else Scenario()
+    if sets:
+        scenario = scenario.with_overrides(dict(parse_override(s) for s in sets))
+    return scenario.resolved()
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from snowslide.simulate import run
+
+    scenario = load_scenario(args.scenario, args.set)
+    summary = run(scenario, out=args.out, force=args.force, progress=not args.quiet)
+    if not args.quiet:
+        print(
+            f"{summary['particles']} particles, {summary['steps']} steps of "
+            f"{summary['dt']:.3g} s ({summary['sim_time']:.2f} s simulated) in "
+            f"{summary['stepping_time']:.1f} s stepping; "
+            f"{summary['fraction_off_roof']:.0%} off the roof in "
+            f"{summary['fragments_final']} fragments -> {args.out}"
+        )
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from snowslide.report import print_info
+
+    return print_info(Path(args.dir))
+
+
+COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "run": cmd_run,
+    "info": cmd_info,
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="snowslide",
+        description=(
+            "Simulate roof snow splitting into blocks and sliding off a roof "
+            "(EDEM after Mukai, Eto & Chang 2017), and turn runs into meshes, "
+            "pictures and data."
+        ),
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = sub.add_parser("run", help="simulate a scenario into an output folder")
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        help="scenario TOML file (default: the paper's Table II scene)",
+    )
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override one scenario key (repeatable)",
+    )
+    p.add_argument("--force", action="store_true", help="overwrite a non-empty folder")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar or summary line"
+    )
+    p = sub.add_parser("info", help="summarise a run folder")
+    p.add_argument("dir", help="run folder")
+    for register in _EXTENSIONS:
+        register(sub)
+    return parser
+
+
+# Subcommands defined in other modules add themselves here: (subparsers) -> None.
+_EXTENSIONS: list[Callable[[argparse._SubParsersAction], None]] = []
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from snowslide.simulate import RunError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except ScenarioError as exc:
+        print(f"snowslide: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except RunError as exc:
+        print(f"snowslide: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("snowslide: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

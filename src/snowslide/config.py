@@ -1,0 +1,378 @@
+"""Scenario schema, validation and TOML in/out (DESIGN §8).
+
+Every key has a default, so ``Scenario()`` (or an empty TOML file) is the
+paper's Table II scene: 1,500 particles of r = 3 cm on a 40-degree roof.
+Keys that depend on others (``roof.length``, ``roof.mu_static``, ...) may be
+left ``"auto"`` in a file; :meth:`Scenario.resolved` fills them in, and the
+resolved scenario is what a run writes to ``scenario.toml``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+SECTIONS = ("simulation", "roof", "snowpack", "bonds", "contact", "ground", "output")
+
+# Static sliding angles of snow on roof materials measured in the lab (DESIGN
+# §3a): mu_s = tan(angle). The kinetic coefficient is taken as 0.8 mu_s, the
+# usual static/kinetic ratio of snow on smooth solids.
+ROOF_MATERIALS: dict[str, float] = {
+    "painted_steel": math.degrees(math.atan(0.08)),
+    "pvc": 6.0,
+    "tpo": 15.0,
+    "epdm": 20.0,
+    "metal": 22.0,
+    "modified_bitumen": 57.0,
+}
+KINETIC_OVER_STATIC = 0.8
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message is one line for the user."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class Simulation(_Section):
+    """[simulation]: time stepping and reproducibility."""
+
+    duration: float = Field(6.0, gt=0.0, le=3600.0)  # [s] physical time
+    dt: float | Literal["auto"] = "auto"  # [s]
+    dt_safety: float = Field(0.1, gt=0.0, le=0.5)  # fraction of sqrt(m/k)
+    seed: int = Field(0, ge=0, lt=2**63)
+    threads: int = Field(0, ge=0, le=1024)  # 0: all cores
+    checkpoint_every: int = Field(30, ge=0)  # frames between checkpoints; 0: never
+
+    @model_validator(mode="after")
+    def _dt_positive(self) -> Simulation:
+        if self.dt != "auto" and not (0.0 < self.dt <= 0.01):
+            raise ValueError(
+                f"simulation.dt = {self.dt!r}: allowed 'auto' or 0 < dt <= 0.01 s"
+            )
+        return self
+
+
+class Roof(_Section):
+    """[roof]: geometry, material, friction (7)-(9) and adhesion (10)."""
+
+    shape: Literal["shed", "gable"] = "shed"
+    pitch_deg: float = Field(40.0, gt=0.0, lt=90.0)
+    length: float | Literal["auto"] = "auto"  # [m] along the slope, eave to ridge
+    width: float | Literal["auto"] = "auto"  # [m] along the eave
+    eave_height: float = Field(3.0, gt=0.0, le=100.0)  # [m]
+    material: Literal[tuple(ROOF_MATERIALS)] = "metal"  # type: ignore[valid-type]
+    mu_static: float | Literal["auto"] = "auto"
+    mu_kinetic: float | Literal["auto"] = "auto"
+    adhesion: float | Literal["paper"] = "paper"  # [Pa] or Eq. (10)
+    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m] penalty normal spring
+    damping_ratio: float = Field(0.7, ge=0.0, le=2.0)
+    tangential_ratio: float = Field(
+        0.5, gt=0.0, le=2.0
+    )  # k_t / k_n of the stick spring
+
+    @model_validator(mode="after")
+    def _check(self) -> Roof:
+        for key in ("length", "width"):
+            val = getattr(self, key)
+            if val != "auto" and not (0.0 < val <= 1000.0):
+                raise ValueError(
+                    f"roof.{key} = {val!r}: allowed 'auto' or 0 < value <= 1000 m"
+                )
+        for key in ("mu_static", "mu_kinetic"):
+            val = getattr(self, key)
+            if val != "auto" and not (0.0 <= val <= 10.0):
+                raise ValueError(
+                    f"roof.{key} = {val!r}: allowed 'auto' or 0 <= value <= 10"
+                )
+        if (
+            self.mu_static != "auto"
+            and self.mu_kinetic != "auto"
+            and self.mu_kinetic > self.mu_static
+        ):
+            raise ValueError(
+                f"roof.mu_kinetic = {self.mu_kinetic!r} > roof.mu_static = "
+                f"{self.mu_static!r}: kinetic friction must not exceed static"
+            )
+        if self.adhesion != "paper" and not (0.0 <= self.adhesion <= 1.0e5):
+            raise ValueError(
+                f"roof.adhesion = {self.adhesion!r}: "
+                "allowed 'paper' or 0 <= stress <= 1e5 Pa"
+            )
+        return self
+
+
+class Snowpack(_Section):
+    """[snowpack]: the initial pack (S1) and its density and moisture fields."""
+
+    nx: int = Field(25, ge=1, le=2000)
+    ny: int = Field(15, ge=1, le=2000)
+    nz: int = Field(4, ge=1, le=500)
+    radius: float = Field(0.03, gt=0.0, le=1.0)  # [m]
+    lattice: Literal["hcp", "cubic"] = "hcp"
+    jitter: float = Field(0.02, ge=0.0, le=0.2)  # fraction of the radius
+    eave_gap: float = -0.12  # [m] along the slope; < 0 overhangs the eave
+    density_min: float = Field(150.0, ge=30.0, le=917.0)  # [kg/m^3]
+    density_max: float = Field(450.0, ge=30.0, le=917.0)  # [kg/m^3]
+    density_width_weight: float = Field(1.0, ge=0.0)  # Fig. 1, across the eave
+    density_slope_weight: float = Field(1.0, ge=0.0)  # Fig. 1, eave vs ridge
+    density_depth_weight: float = Field(1.0, ge=0.0)  # Fig. 2, bottom vs top
+    density_noise: float = Field(0.5, ge=0.0)  # point 3: randomness
+    moisture_min: float = Field(0.02, ge=0.0, le=1.0)  # [-] liquid water fraction
+    moisture_max: float = Field(0.10, ge=0.0, le=1.0)
+    moisture_depth_weight: float = Field(1.0, ge=0.0)  # Fig. 3, interior wetter
+    moisture_noise: float = Field(0.3, ge=0.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> Snowpack:
+        if self.nx * self.ny * self.nz > 20_000_000:
+            raise ValueError(
+                f"snowpack.nx*ny*nz = {self.nx * self.ny * self.nz}: "
+                "at most 20,000,000 particles"
+            )
+        for lo, hi in (
+            ("density_min", "density_max"),
+            ("moisture_min", "moisture_max"),
+        ):
+            if getattr(self, lo) > getattr(self, hi):
+                raise ValueError(
+                    f"snowpack.{lo} = {getattr(self, lo)!r} > snowpack.{hi} = "
+                    f"{getattr(self, hi)!r}: min must not exceed max"
+                )
+        if (
+            self.density_width_weight
+            + self.density_slope_weight
+            + self.density_depth_weight
+            + self.density_noise
+            <= 0.0
+        ):
+            raise ValueError(
+                "snowpack.density_*_weight: at least one weight must be > 0"
+            )
+        if self.moisture_depth_weight + self.moisture_noise <= 0.0:
+            raise ValueError("snowpack.moisture_*: at least one weight must be > 0")
+        if not (-1000.0 < self.eave_gap < 1000.0):
+            raise ValueError(
+                f"snowpack.eave_gap = {self.eave_gap!r}: allowed -1000 < gap < 1000 m"
+            )
+        return self
+
+
+class Bonds(_Section):
+    """[bonds]: EDEM bonds (1)-(6) and their scission."""
+
+    extension: float = Field(1.1, ge=1.0, le=2.0)  # c of Eq. (4)
+    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m] standard k of Eq. (6)
+    shear_ratio: float = Field(0.5, gt=0.0, le=2.0)  # k_s / k_n
+    damping_ratio: float = Field(0.3, ge=0.0, le=2.0)
+    randomness: float = Field(0.15, ge=0.0, lt=1.0)  # +- fraction jitter on k
+    elastic_limit: float | Literal["auto"] = "auto"  # strain (d-L0)/L0 at tension break
+    tensile_strength: float | Literal["sigrist"] = "sigrist"  # [Pa]
+    shear_strength: float | Literal["jamieson"] = (
+        "jamieson"  # [Pa] bond cohesion / area
+    )
+    strength_scale: float = Field(0.35, gt=0.0, le=100.0)  # multiplies both strengths
+    friction: float = Field(0.3, ge=0.0, le=10.0)  # lambda of Eq. (5)
+
+    @model_validator(mode="after")
+    def _check(self) -> Bonds:
+        if self.elastic_limit != "auto" and not (0.0 < self.elastic_limit <= 10.0):
+            raise ValueError(
+                f"bonds.elastic_limit = {self.elastic_limit!r}: "
+                "allowed 'auto' or 0 < strain <= 10"
+            )
+        for key, word in (
+            ("tensile_strength", "sigrist"),
+            ("shear_strength", "jamieson"),
+        ):
+            val = getattr(self, key)
+            if val != word and not (0.0 < val <= 1.0e8):
+                raise ValueError(
+                    f"bonds.{key} = {val!r}: allowed '{word}' or 0 < stress <= 1e8 Pa"
+                )
+        return self
+
+
+class Contact(_Section):
+    """[contact]: unbonded particle-particle contact and the neighbour grid."""
+
+    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m]
+    restitution: float = Field(0.3, gt=0.0, le=1.0)
+    friction: float = Field(0.5, ge=0.0, le=10.0)  # mu_pp
+    tangential_ratio: float = Field(0.5, gt=0.0, le=2.0)
+    skin: float = Field(0.3, gt=0.0, le=5.0)  # fraction of the radius
+
+
+class Ground(_Section):
+    """[ground]: the plane z = 0."""
+
+    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m]
+    restitution: float = Field(0.2, gt=0.0, le=1.0)
+    friction: float = Field(0.6, ge=0.0, le=10.0)
+
+
+class Output(_Section):
+    """[output]: what a run writes."""
+
+    frame_interval: float = Field(1.0 / 30.0, gt=0.0, le=60.0)  # [s]
+
+
+class Scenario(_Section):
+    """A whole scenario; ``Scenario()`` is the default (paper Table II) scene."""
+
+    simulation: Simulation = Simulation()
+    roof: Roof = Roof()
+    snowpack: Snowpack = Snowpack()
+    bonds: Bonds = Bonds()
+    contact: Contact = Contact()
+    ground: Ground = Ground()
+    output: Output = Output()
+
+    # -- construction -------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Scenario:
+        """Validate a nested mapping; raise :class:`ScenarioError` on bad input."""
+        if not isinstance(data, dict):
+            raise ScenarioError("scenario must be a table of sections")
+        _check_known_keys(data)
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise ScenarioError(_format_validation_error(exc)) from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ScenarioError(f"scenario file not found: {path}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScenarioError(f"cannot read scenario file {path}: {exc}") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ScenarioError(f"malformed TOML in {path}: {exc}") from None
+        return cls.from_dict(data)
+
+    def with_overrides(self, overrides: dict[str, Any]) -> Scenario:
+        """Return a copy with dotted keys replaced: ``{"roof.pitch_deg": 30}``."""
+        data = self.model_dump()
+        for dotted, value in overrides.items():
+            parts = dotted.split(".")
+            if len(parts) != 2 or not all(parts):
+                raise ScenarioError(
+                    f"override key {dotted!r}: expected section.key, "
+                    "e.g. roof.pitch_deg"
+                )
+            section, key = parts
+            if section not in SECTIONS:
+                raise ScenarioError(_unknown("section", section, SECTIONS))
+            data[section][key] = value
+        return Scenario.from_dict(data)
+
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.model_dump())
+
+    # -- derived values -----------------------------------------------------
+    def resolved(self) -> Scenario:
+        """Fill every ``"auto"`` that depends on other keys (roof size, friction)."""
+        from snowslide.scene.snowpack import pack_extent  # scene depends on config
+
+        roof = self.roof
+        updates: dict[str, Any] = {}
+        along, across = pack_extent(self.snowpack)
+        if roof.length == "auto":
+            updates["length"] = round(max(1.0, self.snowpack.eave_gap + along + 0.3), 6)
+        if roof.width == "auto":
+            updates["width"] = round(across + 0.3, 6)
+        mu_s = roof.mu_static
+        if mu_s == "auto":
+            mu_s = round(math.tan(math.radians(ROOF_MATERIALS[roof.material])), 6)
+            updates["mu_static"] = mu_s
+        if roof.mu_kinetic == "auto":
+            updates["mu_kinetic"] = round(KINETIC_OVER_STATIC * mu_s, 6)
+        data = self.model_dump()
+        data["roof"].update(updates)
+        out = Scenario.from_dict(data)
+        length = out.roof.length
+        assert length != "auto"
+        if self.snowpack.eave_gap + along > length:
+            raise ScenarioError(
+                f"snowpack.eave_gap = {self.snowpack.eave_gap!r}: the pack "
+                f"({along:.3f} m along the slope) would reach past the ridge of a "
+                f"roof.length = {length!r} m roof"
+            )
+        return out
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse one ``--set section.key=value``; the value is TOML, else plain text."""
+    if "=" not in text:
+        raise ScenarioError(f"--set {text!r}: expected section.key=value")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    raw = raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+# -- error formatting -------------------------------------------------------
+
+
+def _unknown(kind: str, name: str, allowed: tuple[str, ...] | list[str]) -> str:
+    near = difflib.get_close_matches(name, allowed, n=1, cutoff=0.5)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    return f"unknown {kind} {name!r}{hint} (allowed: {', '.join(allowed)})"
+
+
+def _check_known_keys(data: dict[str, Any]) -> None:
+    fields = Scenario.model_fields
+    for section, body in data.items():
+        if section not in fields:
+            raise ScenarioError(_unknown("section", section, SECTIONS))
+        if not isinstance(body, dict):
+            raise ScenarioError(f"[{section}] must be a table of keys, got {body!r}")
+        model = fields[section].annotation
+        allowed = list(model.model_fields)  # type: ignore[union-attr]
+        for key in body:
+            if key not in allowed:
+                near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
+                hint = f"; did you mean '{section}.{near[0]}'?" if near else ""
+                raise ScenarioError(
+                    f"unknown key '{section}.{key}'{hint} (keys of [{section}]: "
+                    f"{', '.join(allowed)})"
+                )
+
+
+def _format_validation_error(exc: ValidationError) -> str:
+    errors = exc.errors(include_url=False)
+    err = errors[0]
+    msg = err["msg"]
+    if msg.startswith("Value error, "):
+        return msg.removeprefix("Value error, ")
+    field = [str(p) for p in err["loc"][:2]]
+    key = ".".join(field)
+    value = err.get("input")
+    # a union ("a number or 'auto'") reports one error per member: merge them
+    members = [e for e in errors if [str(p) for p in e["loc"][:2]] == field]
+    if len(members) > 1:
+        allowed = []
+        for e in members:
+            if e["type"] == "literal_error":
+                allowed.append(e["ctx"]["expected"])
+            else:
+                allowed.append(f"a {str(e['loc'][2]).replace('float', 'number')}")
+        return f"{key} = {value!r}: allowed {' or '.join(allowed)}"
+    return f"{key} = {value!r}: {msg[0].lower()}{msg[1:]}"

@@ -1,0 +1,174 @@
+"""Neighbour search: a hashed uniform cell grid and Verlet lists with a skin.
+
+Cells have edge ``2 r_max + skin``; cell coordinates are hashed into a table
+of a power of two >= 2 N buckets, so memory stays O(N) however far particles
+fly. A bucket shared by two nearby cells is visited once (duplicates are
+skipped); particles of far cells that hash to the same bucket are removed by
+the distance test. Lists are full (each pair appears in both rows), rows are
+sorted by neighbour index, so every row is written by one thread and the
+result is the same for any thread count.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def _hash(cx, cy, cz, mask):
+    h = (cx * 73856093) ^ (cy * 19349663) ^ (cz * 83492791)
+    return h & mask
+
+
+@njit(cache=True)
+def bin_particles(x, cell, mask):
+    """Counting sort of particles into hash buckets.
+
+    Returns (start, order): particles of bucket b are order[start[b]:start[b+1]].
+    """
+    n = x.shape[0]
+    nb = mask + 1
+    count = np.zeros(nb + 1, dtype=np.int64)
+    keys = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        k = _hash(
+            int(math.floor(x[i, 0] / cell)),
+            int(math.floor(x[i, 1] / cell)),
+            int(math.floor(x[i, 2] / cell)),
+            mask,
+        )
+        keys[i] = k
+        count[k + 1] += 1
+    for b in range(nb):
+        count[b + 1] += count[b]
+    fill = count[:-1].copy()
+    order = np.empty(n, dtype=np.int32)
+    for i in range(n):
+        order[fill[keys[i]]] = i
+        fill[keys[i]] += 1
+    return count, order
+
+
+@njit(cache=True)
+def _buckets_around(x, i, cell, mask, out):
+    """The distinct buckets of the 27 cells around particle i; returns their count."""
+    cx = int(math.floor(x[i, 0] / cell))
+    cy = int(math.floor(x[i, 1] / cell))
+    cz = int(math.floor(x[i, 2] / cell))
+    m = 0
+    for dx in range(-1, 2):
+        for dy in range(-1, 2):
+            for dz in range(-1, 2):
+                b = _hash(cx + dx, cy + dy, cz + dz, mask)
+                seen = False
+                for q in range(m):
+                    if out[q] == b:
+                        seen = True
+                        break
+                if not seen:
+                    out[m] = b
+                    m += 1
+    return m
+
+
+@njit(cache=True)
+def _scan_row(x, radius, skin, i, cell, mask, start, order, row):
+    """Neighbours of i within r_i + r_j + skin, written to ``row``; returns count."""
+    buckets = np.empty(27, dtype=np.int64)
+    nbk = _buckets_around(x, i, cell, mask, buckets)
+    c = 0
+    for q in range(nbk):
+        b = buckets[q]
+        for p in range(start[b], start[b + 1]):
+            j = order[p]
+            if j == i:
+                continue
+            reach = radius[i] + radius[j] + skin
+            d2 = 0.0
+            for a in range(3):
+                t = x[j, a] - x[i, a]
+                d2 += t * t
+            if d2 < reach * reach:
+                if c < row.shape[0]:
+                    row[c] = j
+                c += 1
+    return c
+
+
+@njit(cache=True)
+def _sort_small(a, n):
+    for p in range(1, n):
+        v = a[p]
+        q = p - 1
+        while q >= 0 and a[q] > v:
+            a[q + 1] = a[q]
+            q -= 1
+        a[q + 1] = v
+
+
+@njit(cache=True)
+def _find(sorted_keys, lo, hi, key):
+    """Index of ``key`` in sorted_keys[lo:hi], or -1."""
+    end = hi
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if sorted_keys[mid] < key:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo < end and sorted_keys[lo] == key:
+        return lo
+    return -1
+
+
+@njit(cache=True, parallel=True)
+def build_neighbours(
+    x, radius, skin, inc_ptr, inc_other, inc_bond, old_ptr, old_j, old_hist
+):
+    """Verlet lists of all pairs within r_i + r_j + skin, with contact history.
+
+    x, radius          : (N, 3), (N,) float64 [m]
+    skin               : float [m]
+    inc_ptr/other/bond : CSR of each particle's bonds, sorted by the other particle
+    old_ptr/j/hist     : the previous lists; tangential springs of pairs that
+                         persist are carried over, new pairs start at zero
+    Returns (ptr, nbr, bond, hist): CSR rows sorted by neighbour; bond[p] is the
+    bond joining the pair or -1; hist[p] is (3,) the pair's tangential spring.
+    """
+    n = x.shape[0]
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, radius[i])
+    cell = 2.0 * rmax + skin
+    nb = 1
+    while nb < 2 * n:
+        nb *= 2
+    mask = nb - 1
+    start, order = bin_particles(x, cell, mask)
+    counts = np.zeros(n + 1, dtype=np.int64)
+    probe = np.empty(0, dtype=np.int32)
+    for i in prange(n):
+        counts[i + 1] = _scan_row(x, radius, skin, i, cell, mask, start, order, probe)
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    total = counts[n]
+    nbr = np.empty(total, dtype=np.int32)
+    bond = np.empty(total, dtype=np.int32)
+    hist = np.zeros((total, 3), dtype=np.float64)
+    for i in prange(n):
+        lo, hi = counts[i], counts[i + 1]
+        row = nbr[lo:hi]
+        _scan_row(x, radius, skin, i, cell, mask, start, order, row)
+        _sort_small(row, hi - lo)
+        for p in range(lo, hi):
+            j = nbr[p]
+            q = _find(inc_other, inc_ptr[i], inc_ptr[i + 1], j)
+            bond[p] = inc_bond[q] if q >= 0 else -1
+            q = _find(old_j, old_ptr[i], old_ptr[i + 1], j)
+            if q >= 0:
+                for a in range(3):
+                    hist[p, a] = old_hist[q, a]
+    return counts, nbr, bond, hist

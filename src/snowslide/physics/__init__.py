@@ -1,0 +1,1 @@
+"""The physics as small compiled laws, one equation each (STYLE §5)."""

@@ -1,0 +1,76 @@
+"""EDEM bonds: creation (4), forces (2)-(3), scission (5), stiffness (6).
+
+DESIGN §3 fixes the readings of the paper used here: (4) uses the radii (the
+printed ``c(eta_i + eta_j)`` is a typo), density in (6) is in g/cm^3, and the
+shear test (5) counts only the compressive part of the normal force.
+Measured strengths (DESIGN §3a): Sigrist (2006) tensile strength and Jamieson &
+Johnston (2001) shear strength; see docs/references.md.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+WATER_ICE_DENSITY = 917.0  # [kg/m^3] density of ice, the strength laws' scale
+
+
+@njit(cache=True)
+def bond_forms(d, r_i, r_j, c):
+    """Eq. (4): particles at distance ``d`` [m] bond iff ``d <= c (r_i + r_j)``."""
+    return d <= c * (r_i + r_j)
+
+
+@njit(cache=True)
+def bond_stiffness(k, rho_i, rho_j, w_i, w_j):
+    """Eq. (6): spring constant of a bond [N/m].
+
+    k            : float  standard spring constant [N/m]
+    rho_i, rho_j : float  densities [kg/m^3]; converted to g/cm^3 (``rho_gcc``)
+    w_i, w_j     : float  moisture (liquid water fraction) [-]
+    """
+    rho_gcc_diff = abs(rho_i - rho_j) / 1000.0
+    return k / (rho_gcc_diff + 1.0) * (1.0 - 0.5 * (w_i + w_j))
+
+
+@njit(cache=True)
+def damping_coefficient(zeta, m_i, m_j, k):
+    """Dashpot [N s/m] of damping ratio ``zeta`` on the pair's reduced mass."""
+    m_eff = m_i * m_j / (m_i + m_j)
+    return 2.0 * zeta * (m_eff * k) ** 0.5  # ** keeps the body valid on arrays
+
+
+@njit(cache=True)
+def bond_normal_force(stretch, stretch_rate, k_n, eta_n):
+    """Eq. (2): normal bond force [N]; > 0 in tension (pulls i toward j).
+
+    stretch      : float  d - L0 [m]
+    stretch_rate : float  dd/dt [m/s]
+    """
+    return k_n * stretch + eta_n * stretch_rate
+
+
+@njit(cache=True)
+def breaks_in_tension(stretch, rest_length, limit):
+    """Elastic limit: the bond breaks when (d - L0) / L0 > ``limit``."""
+    return stretch > limit * rest_length
+
+
+@njit(cache=True)
+def breaks_in_shear(shear_force, normal_force, cohesion, lam):
+    """Eq. (5): ``|F_s| > F_a + lambda F_n_c``; F_n_c = compressive part of F_n.
+
+    shear_force  : float  magnitude of the shear force [N]
+    normal_force : float  Eq. (2), > 0 in tension [N]; tension adds no strength
+    """
+    compressive = -normal_force if normal_force < 0.0 else 0.0
+    return shear_force > cohesion + lam * compressive
+
+
+def sigrist_tensile_strength(rho):
+    """Tensile strength of snow [Pa]: 240 kPa (rho / 917)^2.44 (Sigrist 2006)."""
+    return 240.0e3 * (rho / WATER_ICE_DENSITY) ** 2.44
+
+
+def jamieson_shear_strength(rho, a=10.0e3, b=1.5):
+    """Shear strength of snow [Pa]: A (rho / 917)^B, A ~ 5-15 kPa, B ~ 1.3-1.7."""
+    return a * (rho / WATER_ICE_DENSITY) ** b

@@ -1,0 +1,127 @@
+"""``snowslide info DIR``: a readable summary of a run folder."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from snowslide.io.frames import frame_paths, load_frame
+
+
+def run_status(run_dir: Path) -> tuple[bool, str]:
+    """(complete, why) of a run folder, from its summary and frames."""
+    summary_path = run_dir / "summary.json"
+    if not summary_path.exists():
+        return False, "no summary.json: the run was interrupted or is still running"
+    try:
+        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        return False, f"summary.json unreadable ({exc})"
+    if not summary.get("complete", False):
+        return False, "summary.json says the run did not finish"
+    if len(frame_paths(run_dir)) < summary.get("frames", 0):
+        return False, "frames are missing"
+    return True, "complete"
+
+
+def print_info(run_dir: Path) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    if not run_dir.is_dir():
+        console.print(f"[red]snowslide: error: {run_dir}: no such run folder[/red]")
+        return 2
+    frames = frame_paths(run_dir)
+    if not frames:
+        console.print(
+            f"[red]snowslide: error: {run_dir}: no frames (not a run folder?)[/red]"
+        )
+        return 2
+    complete, why = run_status(run_dir)
+    first = load_frame(frames[0])
+    last = load_frame(frames[-1])
+    summary = {}
+    if (run_dir / "summary.json").exists():
+        try:
+            summary = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError):
+            summary = {}
+    table = Table(title=f"snowslide run {run_dir}", show_header=False)
+    table.add_column("what", style="bold")
+    table.add_column("value")
+    table.add_row(
+        "status", "complete" if complete else f"[yellow]INCOMPLETE[/yellow]: {why}"
+    )
+    table.add_row("particles", f"{len(first['x'])}")
+    bonds0 = (
+        int(first["intact"].sum())
+        if "intact" in first
+        else summary.get("bonds_initial")
+    )
+    bonds1 = (
+        int(last["intact"].sum()) if "intact" in last else summary.get("bonds_final")
+    )
+    table.add_row(
+        "bonds", f"{bonds0} initial, {bonds1} at t = {float(last['t']):.2f} s"
+    )
+    table.add_row("frames", f"{len(frames)} (t = 0 .. {float(last['t']):.2f} s)")
+    for key, unit, scale in (
+        ("density", "kg/m^3", 1.0),
+        ("moisture", "%", 100.0),
+        ("mass", "g", 1000.0),
+        ("radius", "cm", 100.0),
+    ):
+        a = first[key] * scale
+        table.add_row(
+            key, f"{a.min():.3g} .. {a.max():.3g} {unit} (mean {a.mean():.3g})"
+        )
+    sizes = np.sort(np.bincount(last["fragment"]))[::-1]
+    table.add_row(
+        "fragments (last frame)", f"{len(sizes)}; largest {sizes[:5].tolist()}"
+    )
+    table.add_row("off the roof (last frame)", f"{1.0 - last['on_roof'].mean():.1%}")
+    if summary:
+        table.add_row(
+            "steps, dt", f"{summary.get('steps')} x {summary.get('dt', 0):.3g} s"
+        )
+        st = summary.get("stepping_time", 0.0)
+        table.add_row(
+            "stepping time", f"{st:.2f} s ({summary.get('wall_time', 0):.2f} s wall)"
+        )
+        if st:
+            table.add_row(
+                "speed",
+                f"{summary['particles'] * summary['steps'] / st:.3g} particle-steps/s",
+            )
+        for line in timeline_highlights(summary.get("timeline", [])):
+            table.add_row("timeline", line)
+    console.print(table)
+    return 0
+
+
+def timeline_highlights(timeline: list[dict]) -> list[str]:
+    """Moments a reader cares about: first bond broken, 10/50/90 % off the roof."""
+    out = []
+    if not timeline:
+        return out
+    b0 = timeline[0]["bonds"]
+    for e in timeline:
+        if e["bonds"] < b0:
+            out.append(f"first bonds broken by t = {e['t']:.2f} s")
+            break
+    for level in (0.25, 0.5, 0.9):
+        for e in timeline:
+            if e["off_roof"] >= level:
+                out.append(
+                    f"{level:.0%} off the roof at t = {e['t']:.2f} s "
+                    f"({e['fragments']} fragments)"
+                )
+                break
+    ke = max(timeline, key=lambda e: e["kinetic_energy"])
+    out.append(
+        f"peak kinetic energy {ke['kinetic_energy']:.3g} J at t = {ke['t']:.2f} s"
+    )
+    return out
