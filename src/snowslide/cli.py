@@ -8,6 +8,7 @@ go on exits with status 1 and says why.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -87,13 +88,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p = sub.add_parser("info", help="summarise a run folder")
     p.add_argument("dir", help="run folder")
-    for register in _EXTENSIONS:
-        register(sub)
+    for name in _EXTENSION_MODULES:
+        module = importlib.import_module(name)
+        COMMANDS.update(module.register(sub))
     return parser
 
 
-# Subcommands defined in other modules add themselves here: (subparsers) -> None.
-_EXTENSIONS: list[Callable[[argparse._SubParsersAction], None]] = []
+# Modules that add subcommands: each has ``register(subparsers) -> {name: handler}``
+# and keeps its heavy imports inside the handlers, so ``--help`` stays fast.
+_EXTENSION_MODULES = (
+    "snowslide.render.cli",  # render
+    "snowslide.io.cli",  # export, plot
+)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,1 @@
+"""From particles to pictures: POV-Ray scenes, previews, video, contact sheets."""
