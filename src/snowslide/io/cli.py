@@ -1,12 +1,141 @@
-"""``snowslide export`` and ``snowslide plot``, registered by snowslide.cli."""
+"""``snowslide export`` and ``snowslide plot``, registered by snowslide.cli.
+
+Heavy imports (numpy, matplotlib, pxr, pyarrow) stay inside the handlers so
+``snowslide --help`` stays fast. Bad input (no run folder, unknown format,
+missing optional package) exits with status 2 and one line.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable
+
+EXIT_USAGE = 2
+FORMATS = ("vtk", "ply", "obj", "usd", "csv", "parquet")  # = io.export.FORMATS
+
+
+def _error(message: str) -> int:
+    print(f"snowslide: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from snowslide.io.export import ExportError, describe, export
+
+    def warn(message: str) -> None:
+        if not args.quiet:
+            print(f"snowslide: warning: {message}", file=sys.stderr)
+
+    try:
+        result = export(
+            args.dir,
+            args.format,
+            stride=args.stride,
+            mesher=None if args.no_surface else "default",
+            voxel_size=args.voxel_size,
+            smooth=args.smooth,
+            progress=not args.quiet,
+            warn=warn,
+        )
+    except ExportError as exc:
+        return _error(str(exc))
+    if not args.quiet:
+        print(describe(result))
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from snowslide.io.export import ExportError, check_run_dir
+
+    run_dir = Path(args.dir)
+    try:
+        check_run_dir(run_dir)
+    except ExportError as exc:
+        return _error(str(exc))
+    if not (run_dir / "scenario.toml").exists():
+        return _error(f"{run_dir}: no scenario.toml (not a run folder?)")
+    from snowslide import landing
+
+    written = []
+    if (run_dir / "summary.json").exists():
+        try:
+            from snowslide.plots import timeline_plot
+        except ImportError:
+            timeline_plot = landing.timeline_plot_fallback
+        written.append(timeline_plot(run_dir, run_dir / "timeline.png"))
+    elif not args.quiet:
+        print(
+            "snowslide: warning: no summary.json (run unfinished?): no timeline plot",
+            file=sys.stderr,
+        )
+    events = landing.first_contacts(run_dir)
+    written.append(landing.write_events_csv(events, run_dir / "landing.csv"))
+    written.append(landing.landing_map(run_dir, color=args.color, events=events))
+    if not args.quiet:
+        n = len(events["t"])
+        far = f", farthest {events['y'].max():.2f} m from the eave" if n else ""
+        print(f"{n} fragments reached the ground{far}")
+        for path in written:
+            print(f"  -> {path}")
+    return 0
 
 
 def register(
     sub: argparse._SubParsersAction,
 ) -> dict[str, Callable[[argparse.Namespace], int]]:
-    return {}
+    p = sub.add_parser(
+        "export",
+        help="write a run as VTK (ParaView), USD, PLY/OBJ sequences, CSV/Parquet",
+        description=(
+            "Export a run folder. vtk: DIR/snow.pvd + DIR/vtk/*.vtu; usd: "
+            "DIR/snow.usdc; ply/obj: DIR/ply/snow_0001.ply ... (1-based, $F4); "
+            "csv/parquet: DIR/fragments.csv|parquet (one row per fragment and frame)."
+        ),
+    )
+    p.add_argument("dir", help="run folder (from snowslide run --out DIR)")
+    p.add_argument(
+        "--format",
+        action="append",
+        default=[],
+        metavar="FMT",
+        help=f"{', '.join(FORMATS)} or all; repeat or comma-separate",
+    )
+    p.add_argument(
+        "--stride", type=int, default=1, metavar="K", help="every K-th frame"
+    )
+    p.add_argument(
+        "--voxel-size",
+        type=float,
+        default=None,
+        metavar="M",
+        help="surface mesh voxel size [m] (default: snowslide.surface's)",
+    )
+    p.add_argument(
+        "--smooth", type=int, default=0, metavar="N", help="surface smoothing passes"
+    )
+    p.add_argument(
+        "--no-surface",
+        action="store_true",
+        help="skip surface meshes (vtk/usd hold the particles only)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar or report")
+    p = sub.add_parser(
+        "plot",
+        help="timeline plot and top-down landing map of a run",
+        description=(
+            "Write DIR/timeline.png, DIR/landing_map.png (first ground contact of "
+            "each fragment, over the roof outline and eave) and DIR/landing.csv."
+        ),
+    )
+    p.add_argument("dir", help="run folder")
+    p.add_argument(
+        "--color",
+        choices=("mass", "speed"),
+        default="mass",
+        help="colour landing points by fragment mass or impact speed",
+    )
+    p.add_argument("--quiet", action="store_true", help="print nothing")
+    return {"export": cmd_export, "plot": cmd_plot}

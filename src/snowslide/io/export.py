@@ -1,0 +1,252 @@
+"""``snowslide export``: one pass over a run's frames feeding every requested format.
+
+=========  ============================================  ==========================
+format     writes (under the run folder DIR)             for
+=========  ============================================  ==========================
+vtk        vtk/particles_NNNNN.vtu, vtk/snow_NNNNN.vtu,  ParaView
+           snow.pvd (+ vtk/particles.pvd, surface.pvd)
+usd        snow.usdc                                     Blender, Houdini, usdview
+ply        ply/snow_0001.ply ... + sequence.json         Blender, Houdini ($F4)
+obj        obj/snow_0001.obj ... + sequence.json         Blender, Houdini ($F4)
+csv        fragments.csv                                 pandas, spreadsheets
+parquet    fragments.parquet                             pandas, polars, DuckDB
+=========  ============================================  ==========================
+
+Each frame is read once and its surface mesh extracted once
+(``snowslide.surface.extract``), however many formats use it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snowslide.io.frames import frame_paths, load_frame
+
+FORMATS = ("vtk", "ply", "obj", "usd", "csv", "parquet")
+MESH_FORMATS = ("ply", "obj")  # nothing to write without a surface mesh
+
+Mesher = Callable[[dict[str, np.ndarray]], Any]
+
+
+class ExportError(Exception):
+    """A one-line reason an export cannot start (bad folder, format, package)."""
+
+
+def parse_formats(values: Iterable[str]) -> list[str]:
+    """``["vtk,usd", "csv"]`` -> ``["vtk", "usd", "csv"]``; ``all`` = every format."""
+    out: list[str] = []
+    for value in values:
+        for name in value.split(","):
+            name = name.strip().lower()
+            if not name:
+                continue
+            names = FORMATS if name == "all" else (name,)
+            for n in names:
+                if n not in FORMATS:
+                    raise ExportError(
+                        f"unknown format {name!r}: allowed {', '.join(FORMATS)}, all"
+                    )
+                if n not in out:
+                    out.append(n)
+    if not out:
+        raise ExportError(f"no --format given: allowed {', '.join(FORMATS)}, all")
+    return out
+
+
+def check_run_dir(run_dir: str | Path) -> list[Path]:
+    """The frame files of ``run_dir``; :class:`ExportError` if it is no run folder."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ExportError(f"{run_dir}: no such run folder")
+    paths = frame_paths(run_dir)
+    if not paths:
+        raise ExportError(f"{run_dir}: no frames/frame_NNNNN.npz (not a run folder?)")
+    return paths
+
+
+def frame_interval(run_dir: Path, paths: Sequence[Path]) -> float:
+    """``output.frame_interval`` of the run [s] (from the frames if no scenario)."""
+    try:
+        import tomllib
+
+        with open(run_dir / "scenario.toml", "rb") as fh:
+            return float(tomllib.load(fh)["output"]["frame_interval"])
+    except (OSError, KeyError, ValueError):
+        if len(paths) > 1:
+            return float(load_frame(paths[1])["t"] - load_frame(paths[0])["t"])
+        return 1.0 / 30.0
+
+
+def default_mesher(voxel_size: float | None = None, smooth: int = 0) -> Mesher | None:
+    """``snowslide.surface.extract`` with these settings, or None if absent."""
+    try:
+        from snowslide.surface import extract
+    except ImportError:
+        return None
+    return lambda frame: extract(frame, voxel_size=voxel_size, smooth=smooth)
+
+
+def export(
+    run_dir: str | Path,
+    formats: Sequence[str],
+    *,
+    stride: int = 1,
+    mesher: Mesher | None | str = "default",
+    voxel_size: float | None = None,
+    smooth: int = 0,
+    progress: bool = False,
+    warn: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Export every ``stride``-th frame of a run into ``formats``.
+
+    mesher : ``frame -> Mesh`` (vertices, faces, normals) for the snow surface;
+             ``"default"`` uses ``snowslide.surface.extract(frame, voxel_size,
+             smooth)``; ``None`` writes no surfaces (vtk and usd then hold
+             particles only; ply and obj refuse).
+    Returns: ``{"frames": n, "outputs": {fmt: [paths]}, "seconds": {...}}``
+             with the wall time of each format, of reading and of meshing [s].
+    """
+    run_dir = Path(run_dir)
+    formats = parse_formats(formats)
+    if stride < 1:
+        raise ExportError(f"--stride {stride}: allowed an integer >= 1")
+    paths = check_run_dir(run_dir)
+    selected = list(range(0, len(paths), stride))
+    interval = frame_interval(run_dir, paths)
+    if mesher == "default":
+        mesher = default_mesher(voxel_size, smooth)
+        if mesher is None and (set(formats) & {"vtk", "usd"}) and warn:
+            warn("snowslide.surface is not available: exporting without surfaces")
+    if mesher is None and set(formats) & set(MESH_FORMATS):
+        wanted = ", ".join(f for f in formats if f in MESH_FORMATS)
+        raise ExportError(
+            f"--format {wanted} needs surface meshes, and snowslide.surface "
+            "is not available"
+        )
+    writers = _writers(run_dir, formats, stride, interval)
+    seconds = {name: 0.0 for name in writers} | {"read": 0.0, "surface": 0.0}
+    needs_mesh = mesher is not None and any(w.needs_mesh for w in writers.values())
+    with _progress(progress, len(selected)) as advance:
+        for k, index in enumerate(selected):
+            t0 = time.perf_counter()
+            frame = load_frame(paths[index])
+            t1 = time.perf_counter()
+            mesh = mesher(frame) if needs_mesh else None
+            t2 = time.perf_counter()
+            seconds["read"] += t1 - t0
+            seconds["surface"] += t2 - t1
+            for name, writer in writers.items():
+                t0 = time.perf_counter()
+                writer.add(index, frame, mesh)
+                seconds[name] += time.perf_counter() - t0
+            advance(k + 1)
+    outputs: dict[str, list[Path]] = {}
+    for name, writer in writers.items():
+        t0 = time.perf_counter()
+        outputs[name] = writer.close()
+        seconds[name] += time.perf_counter() - t0
+    return {
+        "frames": len(selected),
+        "stride": stride,
+        "outputs": {k: [str(p) for p in v] for k, v in outputs.items()},
+        "seconds": seconds,
+    }
+
+
+def _writers(
+    run_dir: Path, formats: Sequence[str], stride: int, interval: float
+) -> dict[str, Any]:
+    """One writer per output (csv and parquet share one), in ``formats`` order."""
+    writers: dict[str, Any] = {}
+    bond_i = bond_j = None
+    if "vtk" in formats and (run_dir / "bonds.npz").exists():
+        with np.load(run_dir / "bonds.npz", allow_pickle=False) as bonds:
+            bond_i, bond_j = bonds["bond_i"], bonds["bond_j"]
+    tables = tuple(f for f in formats if f in ("csv", "parquet"))
+    try:
+        for name in formats:
+            if name == "vtk":
+                from snowslide.io.vtk import VtkWriter
+
+                writers[name] = VtkWriter(run_dir, bond_i, bond_j)
+            elif name == "usd":
+                from snowslide.io.usd import UsdWriter
+
+                writers[name] = UsdWriter(run_dir, fps=1.0 / interval)
+            elif name in MESH_FORMATS:
+                from snowslide.io.meshes import MeshSequenceWriter
+
+                fps = 1.0 / (stride * interval)
+                writers[name] = MeshSequenceWriter(run_dir, name, fps)
+            elif name in tables and "+".join(tables) not in writers:
+                from snowslide.io.tables import FragmentTableWriter
+
+                writers["+".join(tables)] = FragmentTableWriter(run_dir, tables)
+    except ImportError as exc:
+        raise ExportError(str(exc)) from None
+    return writers
+
+
+def describe(result: dict[str, Any]) -> str:
+    """One line per output with its time, for the CLI."""
+    secs = result["seconds"]
+    lines = [
+        f"{result['frames']} frames (stride {result['stride']}): read "
+        f"{secs['read']:.1f} s, surfaces {secs['surface']:.1f} s"
+    ]
+    for name, paths in result["outputs"].items():
+        shown = ", ".join(paths[:2]) + (", ..." if len(paths) > 2 else "")
+        lines.append(f"  {name:<11} {secs[name]:6.1f} s  -> {shown}")
+    return "\n".join(lines)
+
+
+class _progress:
+    """A rich bar (frames, rate, elapsed, ETA) on stderr, or nothing."""
+
+    def __init__(self, enabled: bool, total: int) -> None:
+        self.enabled, self.total = enabled, total
+
+    def __enter__(self) -> Callable[[int], None]:
+        if not self.enabled:
+            return lambda done: None
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            ProgressColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+        from rich.text import Text
+
+        class RateColumn(ProgressColumn):
+            def render(self, task: Any) -> Text:
+                speed = task.finished_speed or task.speed
+                return Text(f"{speed:.1f} frames/s" if speed else "- frames/s")
+
+        self._p = Progress(
+            "[bold]exporting",
+            BarColumn(),
+            MofNCompleteColumn(),
+            RateColumn(),
+            TimeElapsedColumn(),
+            "eta",
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+        )
+        self._p.__enter__()
+        task = self._p.add_task("frames", total=self.total)
+        return lambda done: self._p.update(task, completed=done)
+
+    def __exit__(self, *exc: object) -> None:
+        if self.enabled:
+            self._p.__exit__(*exc)
+
+
+__all__ = ["FORMATS", "ExportError", "describe", "export", "parse_formats"]
