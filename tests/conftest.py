@@ -1,0 +1,65 @@
+"""Shared fixtures: the ``snowslide`` CLI in a subprocess and one tiny run.
+
+``tiny_run`` simulates ``tests/data/tiny.toml`` once per session (numba
+compiles on the very first run, ~30-40 s, then loads from its cache);
+``tiny_rerun`` re-runs that run's ``scenario.toml`` with ``--force`` into a
+non-empty copy of it. Tests read both folders and must not write to them.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+DATA = Path(__file__).parent / "data"
+TINY_TOML = DATA / "tiny.toml"
+CLI_TIMEOUT = 600  # [s] a cold numba compile of the kernels takes ~40 s on 2 cores
+
+
+def run_cli(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """``snowslide ARGS...`` in a fresh interpreter; text output captured."""
+    return subprocess.run(
+        [sys.executable, "-m", "snowslide.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=CLI_TIMEOUT,
+        cwd=cwd,
+        check=False,
+    )
+
+
+@pytest.fixture(scope="session")
+def cli() -> Callable[..., subprocess.CompletedProcess]:
+    """The CLI runner: ``cli("run", path, "--out", d)`` -> CompletedProcess."""
+    return run_cli
+
+
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Folder of one ``snowslide run tests/data/tiny.toml`` (read-only for tests)."""
+    out = tmp_path_factory.mktemp("tiny") / "run"
+    proc = run_cli("run", TINY_TOML, "--out", out, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+@pytest.fixture(scope="session")
+def tiny_rerun(tiny_run: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``run DIR/scenario.toml --force`` into a copy of ``tiny_run``.
+
+    The copy holds a stale ``frames/frame_00099.npz`` that the forced run must
+    remove.
+    """
+    out = tmp_path_factory.mktemp("tiny_rerun") / "run"
+    shutil.copytree(tiny_run, out)
+    (out / "frames" / "frame_00099.npz").write_bytes(b"stale")
+    proc = run_cli(
+        "run", tiny_run / "scenario.toml", "--out", out, "--force", "--quiet"
+    )
+    assert proc.returncode == 0, proc.stderr
+    return out
