@@ -1,8 +1,10 @@
 """VTK XML export for ParaView: particles, bonds and surface meshes over time.
 
 Written by hand (no VTK or meshio needed at run time) as VTK XML
-UnstructuredGrid files with raw appended binary data, the layout VTK's own
-writers use:
+UnstructuredGrid files with inline base64 binary arrays (header and data
+encoded apart, the layout meshio writes; ParaView, VTK and meshio read it --
+meshio 5.3 misreads some raw-appended files, and Blender's Sequence Loader
+reads VTU through meshio):
 
 - ``DIR/vtk/particles_NNNNN.vtu``: one vertex cell per particle and one line
   cell per intact bond; point data ``velocity, omega, radius, mass, density,
@@ -18,6 +20,7 @@ writers use:
 
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 from typing import Any
 from xml.sax.saxutils import quoteattr
@@ -58,7 +61,7 @@ def vtu_bytes(
     field_data: dict[str, NDArray[Any]] | None = None,
     active: dict[str, str] | None = None,
 ) -> bytes:
-    """One VTK XML UnstructuredGrid file as bytes (raw appended data).
+    """One VTK XML UnstructuredGrid file as bytes (inline base64 binary).
 
     points     : (N, 3) float64 [m]
     cells      : [(vtk_cell_type, (M, k) int connectivity), ...]
@@ -84,26 +87,24 @@ def vtu_bytes(
         ]
         or [np.zeros(0, np.uint8)]
     )
-    blocks: list[bytes] = []
-    offset = 0
 
     def array(arr: NDArray[Any], name: str, extra: str = "") -> str:
-        nonlocal offset
         arr = np.asarray(arr)
         if arr.dtype == np.bool_:
             arr = arr.astype(np.uint8)
         kind = _VTK_TYPES[arr.dtype.newbyteorder("=")]
         comps = 1 if arr.ndim <= 1 else int(np.prod(arr.shape[1:]))
         data = np.ascontiguousarray(arr, dtype=arr.dtype.newbyteorder("<")).tobytes()
-        blocks.append(np.uint64(len(data)).tobytes() + data)
+        # header and data base64-encoded apart, as VTK and meshio both read
+        text = (
+            base64.b64encode(np.uint64(len(data)).tobytes()) + base64.b64encode(data)
+        ).decode("ascii")
         if comps != 1:
             extra += f' NumberOfComponents="{comps}"'
-        text = (
+        return (
             f'<DataArray type="{kind}" Name={quoteattr(name)}{extra} '
-            f'format="appended" offset="{offset}"/>'
+            f'format="binary">{text}</DataArray>'
         )
-        offset += len(blocks[-1])
-        return text
 
     xml = [
         '<?xml version="1.0"?>',
@@ -133,8 +134,8 @@ def vtu_bytes(
         "</Piece>",
         "</UnstructuredGrid>",
     ]
-    head = "\n".join(xml) + '\n<AppendedData encoding="raw">\n_'
-    return head.encode() + b"".join(blocks) + b"\n</AppendedData>\n</VTKFile>\n"
+    xml += ["</VTKFile>", ""]
+    return "\n".join(xml).encode("ascii")
 
 
 def particles_vtu(
