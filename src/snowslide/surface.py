@@ -1,0 +1,388 @@
+"""Particles -> closed triangle meshes by marching cubes (DESIGN §9).
+
+The snow surface is an iso-surface of a smooth scalar field, the sum of one
+compact kernel per particle,
+
+    phi(p) = sum_i K(|p - x_i| / R_i),   K(s) = (1 - s^2)^3 for s < 1, else 0,
+
+with support ``R_i = KERNEL_SUPPORT * r_i``. The iso level ``ISO = K(1 /
+KERNEL_SUPPORT)`` makes a lone particle's surface exactly its sphere of radius
+``r_i``; neighbours closer than ``2 R`` blend into one smooth body (the valleys
+between touching particles fill in), so a pack reads as snow, not as balls.
+
+Each fragment (bond-graph component, the ``fragment`` array of a frame) is
+meshed on its own grid, so the cracks between split blocks stay visible and
+memory is bounded by the largest fragment; a fragment larger than
+``MAX_TILE_SAMPLES`` samples is cut into tiles that share their boundary
+samples, and the tiles' vertices are welded, so every fragment's mesh is
+closed (each edge shared by exactly two triangles) with outward normals.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import sparse
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+from skimage.measure import marching_cubes
+
+from snowslide.io.frames import frame_paths, load_frame, write_atomic
+
+KERNEL_SUPPORT = 2.5  # kernel support radius / particle radius [-]
+ISO = (1.0 - 1.0 / KERNEL_SUPPORT**2) ** 3  # iso level: lone particle -> radius r
+VOXEL_PER_RADIUS = 0.5  # default grid spacing / particle radius [-]
+MAX_TILE_SAMPLES = 96**3  # samples per marching-cubes grid (about 7 MB of float64)
+_STENCIL_BUDGET = 2_000_000  # kernel evaluations held at once while sampling
+_TAUBIN = (0.5, -0.53)  # Taubin's lambda, mu: smooths without shrinking
+MESH_DIR = "meshes"
+MIN_BLOCK = 10  # fragments smaller than this are debris (as analysis.block_figures)
+
+
+@dataclass
+class Mesh:
+    """A triangle mesh in world coordinates.
+
+    vertices : (V, 3) float64  [m]
+    faces    : (F, 3) int64    vertex indices, counter-clockwise seen from outside
+    normals  : (V, 3) float64  [-] unit outward vertex normals
+    """
+
+    vertices: NDArray[np.float64]
+    faces: NDArray[np.int64]
+    normals: NDArray[np.float64]
+
+    @classmethod
+    def empty(cls) -> Mesh:
+        return cls(np.zeros((0, 3)), np.zeros((0, 3), np.int64), np.zeros((0, 3)))
+
+    def _corners(self) -> tuple[NDArray, NDArray, NDArray]:
+        v = self.vertices
+        return v[self.faces[:, 0]], v[self.faces[:, 1]], v[self.faces[:, 2]]
+
+    def area(self) -> float:
+        """Surface area [m^2]."""
+        a, b, c = self._corners()
+        return float(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+
+    def volume(self) -> float:
+        """Enclosed volume [m^3] (divergence theorem; > 0 for outward faces)."""
+        a, b, c = self._corners()
+        return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def kernel(s2: NDArray[np.float64]) -> NDArray[np.float64]:
+    """K as a function of ``s^2 = (d / R)^2``: ``(1 - s^2)^3`` inside, 0 outside."""
+    w = np.clip(1.0 - s2, 0.0, None)
+    return w * w * w
+
+
+def default_voxel_size(radius: NDArray[np.float64]) -> float:
+    """Grid spacing [m] from the particle radii: half the median radius."""
+    return VOXEL_PER_RADIUS * float(np.median(radius))
+
+
+def sample_field(
+    x: NDArray[np.float64],
+    radius: NDArray[np.float64],
+    lo: NDArray[np.int64],
+    shape: tuple[int, int, int],
+    h: float,
+) -> NDArray[np.float64]:
+    """The field ``phi`` on the lattice points ``(lo + ijk) * h``.
+
+    x      : (N, 3) float64  particle centres [m]
+    radius : (N,)   float64  particle radii [m]
+    lo     : (3,)   int64    global lattice index of the grid's first sample
+    shape  : grid samples per axis
+    h      : lattice spacing [m]
+    Returns: ``shape`` float64 field values [-]
+    """
+    support = KERNEL_SUPPORT * radius
+    k = int(math.ceil(2.0 * float(support.max(initial=0.0)) / h)) + 2
+    steps = np.arange(k)
+    dims = np.asarray(shape)
+    total = np.zeros(int(np.prod(dims)))
+    chunk = max(1, _STENCIL_BUDGET // k**3)
+    for s in range(0, len(x), chunk):
+        xc, rc = x[s : s + chunk], support[s : s + chunk]
+        first = np.floor((xc - rc[:, None]) / h).astype(np.int64)  # global index
+        idx = first[:, :, None] + steps  # (n, 3, k) global index per axis
+        d2 = ((idx * h - xc[:, :, None]) / rc[:, None, None]) ** 2
+        local = idx - lo[None, :, None]
+        ok = (local >= 0) & (local < dims[None, :, None])
+        s2 = d2[:, 0, :, None, None] + d2[:, 1, None, :, None] + d2[:, 2, None, None, :]
+        keep = (s2 < 1.0) & (
+            ok[:, 0, :, None, None] & ok[:, 1, None, :, None] & ok[:, 2, None, None, :]
+        )
+        flat = (
+            local[:, 0, :, None, None] * dims[1] + local[:, 1, None, :, None]
+        ) * dims[2] + local[:, 2, None, None, :]
+        total += np.bincount(flat[keep], weights=kernel(s2[keep]), minlength=total.size)
+    return total.reshape(shape)
+
+
+def _tile_ranges(first: int, last: int, max_samples: int) -> list[tuple[int, int]]:
+    """Split samples first..last (inclusive) into runs sharing their end samples."""
+    n = last - first  # cells
+    pieces = max(1, math.ceil(n / max(1, max_samples - 1)))
+    cuts = np.linspace(first, last, pieces + 1).round().astype(int)
+    return [(int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+
+
+def _mesh_fragment(
+    x: NDArray[np.float64], radius: NDArray[np.float64], h: float, max_samples: int
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Vertices [m] and faces of one fragment's closed iso-surface."""
+    support = KERNEL_SUPPORT * radius
+    first = np.floor((x - support[:, None]).min(axis=0) / h).astype(np.int64) - 1
+    last = np.ceil((x + support[:, None]).max(axis=0) / h).astype(np.int64) + 1
+    per_axis = max(2, round(max_samples ** (1.0 / 3.0)))
+    ranges = [
+        _tile_ranges(int(a), int(b), per_axis) for a, b in zip(first, last, strict=True)
+    ]
+    verts, faces, count = [], [], 0
+    for rx in ranges[0]:
+        for ry in ranges[1]:
+            for rz in ranges[2]:
+                lo = np.array([rx[0], ry[0], rz[0]], dtype=np.int64)
+                hi = np.array([rx[1], ry[1], rz[1]], dtype=np.int64)
+                near = np.all(
+                    (x + support[:, None] >= lo * h) & (x - support[:, None] <= hi * h),
+                    axis=1,
+                )
+                if not near.any():
+                    continue
+                shape = tuple(int(n) for n in hi - lo + 1)
+                phi = sample_field(x[near], radius[near], lo, shape, h)
+                if phi.max() <= ISO or phi.min() >= ISO:
+                    continue
+                v, f, _, _ = marching_cubes(
+                    phi, level=ISO, spacing=(h, h, h), allow_degenerate=True
+                )
+                verts.append(v + lo * h)
+                faces.append(f.astype(np.int64) + count)
+                count += len(v)
+    if not verts:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+    v, f = np.concatenate(verts), np.concatenate(faces)
+    # skimage winds faces clockwise seen from the high side: flip to outward
+    return _weld(v, f[:, ::-1], tol=1e-6 * h)
+
+
+def _weld(
+    v: NDArray[np.float64], f: NDArray[np.int64], tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Merge vertices closer than ``tol`` (tile seams, iso through a sample) and
+    drop the triangles that collapse."""
+    keys = np.round(v / tol).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    f = inverse.reshape(-1)[f]
+    ok = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])
+    return v[first], f[ok]
+
+
+def taubin_smooth(
+    v: NDArray[np.float64], f: NDArray[np.int64], iterations: int
+) -> NDArray[np.float64]:
+    """Taubin lambda|mu smoothing (uniform weights): removes the marching-cubes
+    terracing while keeping the volume nearly unchanged."""
+    if iterations <= 0 or len(f) == 0:
+        return v
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    n = len(v)
+    adj = sparse.coo_matrix(
+        (np.ones(2 * len(edges)), (edges.ravel(), edges[:, ::-1].ravel())),
+        shape=(n, n),
+    ).tocsr()
+    adj.data[:] = 1.0  # each undirected edge counted once
+    degree = np.asarray(adj.sum(axis=1)).ravel()
+    mean = sparse.diags(1.0 / np.maximum(degree, 1.0)) @ adj
+    v = v.copy()
+    for _ in range(iterations):
+        for factor in _TAUBIN:
+            v += factor * (mean @ v - v)
+    return v
+
+
+def vertex_normals(v: NDArray[np.float64], f: NDArray[np.int64]) -> NDArray[np.float64]:
+    """(V, 3) unit area-weighted vertex normals (outward for outward faces)."""
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    fn = np.cross(b - a, c - a)
+    n = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(n, f[:, k], fn)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.where(length > 0.0, length, 1.0)
+
+
+def extract(
+    frame: dict[str, Any],
+    voxel_size: float | None = None,
+    smooth: int = 0,
+    *,
+    by_fragment: bool = True,
+    min_block: int = MIN_BLOCK,
+    max_tile_samples: int = MAX_TILE_SAMPLES,
+) -> Mesh:
+    """The closed snow surface of one frame.
+
+    frame        : dict with ``x`` (N, 3) [m], ``radius`` (N,) [m] and optionally
+                   ``fragment`` (N,) int labels (each fragment meshed on its own)
+    voxel_size   : grid spacing [m]; default half the median radius
+    smooth       : Taubin smoothing iterations (0: raw marching cubes)
+    by_fragment  : False blends all particles into one field
+    min_block    : fragments with fewer particles are debris: they blend with
+                   each other (a heap of broken snow reads as one heap)
+    Returns      : one Mesh, the union of every fragment's closed surface
+    """
+    x = np.asarray(frame["x"], dtype=np.float64).reshape(-1, 3)
+    radius = np.asarray(frame["radius"], dtype=np.float64).reshape(-1)
+    if len(x) == 0:
+        return Mesh.empty()
+    h = float(voxel_size) if voxel_size else default_voxel_size(radius)
+    if not (h > 0.0 and math.isfinite(h)):
+        raise ValueError(f"voxel_size = {voxel_size!r}: must be a positive length")
+    labels = frame.get("fragment") if by_fragment else None
+    groups = mesh_groups(x, radius, labels, min_block)
+    verts, faces, count = [], [], 0
+    for members in groups:
+        v, f = _mesh_fragment(x[members], radius[members], h, max_tile_samples)
+        v = taubin_smooth(v, f, smooth)
+        verts.append(v)
+        faces.append(f + count)
+        count += len(v)
+    if not count:
+        return Mesh.empty()
+    v, f = np.concatenate(verts), np.concatenate(faces)
+    return Mesh(v, f, vertex_normals(v, f))
+
+
+def mesh_groups(
+    x: NDArray[np.float64],
+    radius: NDArray[np.float64],
+    labels: NDArray | None,
+    min_block: int = MIN_BLOCK,
+) -> list[NDArray[np.int64]]:
+    """Particle index sets meshed together: each fragment of ``min_block`` or
+    more particles on its own, the rest (or all, without labels) in clusters of
+    overlapping kernels, so no grid spans empty space between far-apart snow."""
+    groups: list[NDArray[np.int64]] = []
+    rest = np.arange(len(x))
+    if labels is not None:
+        labels = np.asarray(labels).reshape(-1)
+        _, inverse, counts = np.unique(labels, return_inverse=True, return_counts=True)
+        big = counts[inverse] >= min_block
+        groups += _split_by(np.flatnonzero(big), inverse[big])
+        rest = np.flatnonzero(~big)
+    if len(rest):
+        reach = 2.0 * KERNEL_SUPPORT * float(radius[rest].max())
+        pairs = cKDTree(x[rest]).query_pairs(reach, output_type="ndarray")
+        graph = sparse.coo_matrix(
+            (np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(rest),) * 2
+        )
+        _, cluster = connected_components(graph, directed=False)
+        groups += _split_by(rest, cluster)
+    return groups
+
+
+def _split_by(index: NDArray[np.int64], key: NDArray) -> list[NDArray[np.int64]]:
+    """``index`` split into runs of equal ``key``, in key order."""
+    if len(index) == 0:
+        return []
+    order = np.argsort(key, kind="stable")
+    cuts = np.flatnonzero(np.diff(key[order])) + 1
+    return np.split(index[order], cuts)
+
+
+# -- PLY --------------------------------------------------------------------
+def ply_bytes(mesh: Mesh, binary: bool = True) -> bytes:
+    """A PLY file: float32 positions [m] and normals, int32 triangle indices."""
+    nv, nf = len(mesh.vertices), len(mesh.faces)
+    header = (
+        "ply\n"
+        f"format {'binary_little_endian' if binary else 'ascii'} 1.0\n"
+        "comment snowslide snow surface, SI units [m], z up\n"
+        f"element vertex {nv}\n"
+        + "".join(f"property float {c}\n" for c in ("x", "y", "z", "nx", "ny", "nz"))
+        + f"element face {nf}\n"
+        "property list uchar int vertex_indices\n"
+        "end_header\n"
+    ).encode("ascii")
+    vn = np.hstack([mesh.vertices, mesh.normals]).astype("<f4")
+    if not binary:
+        rows = [" ".join(f"{c:.7g}" for c in row) for row in vn]
+        rows += [f"3 {a} {b} {c}" for a, b, c in mesh.faces]
+        return header + ("\n".join(rows) + "\n" if rows else "").encode("ascii")
+    face = np.zeros(nf, dtype=[("n", "u1"), ("i", "<i4", (3,))])
+    face["n"], face["i"] = 3, mesh.faces
+    return header + vn.tobytes() + face.tobytes()
+
+
+def write_ply(mesh: Mesh, path: str | Path, binary: bool = True) -> Path:
+    """Write ``mesh`` as PLY (binary little-endian by default), atomically."""
+    data = ply_bytes(mesh, binary)
+    write_atomic(path, lambda fh: fh.write(data))
+    return Path(path)
+
+
+# -- run folders ------------------------------------------------------------
+def mesh_path(run_dir: str | Path, frame: str | Path) -> Path:
+    """``DIR/meshes/frame_NNNNN.ply`` for the frame file ``frame``."""
+    return Path(run_dir) / MESH_DIR / (Path(frame).stem + ".ply")
+
+
+def mesh_frame_file(
+    frame_file: str | Path, out: str | Path, voxel_size: float | None, smooth: int
+) -> Mesh:
+    """Load one frame, mesh it, write the PLY; returns the mesh."""
+    mesh = extract(load_frame(frame_file), voxel_size=voxel_size, smooth=smooth)
+    write_ply(mesh, out)
+    return mesh
+
+
+def _mesh_job(args: tuple[str, str, float | None, int]) -> str:
+    mesh_frame_file(*args)
+    return args[1]
+
+
+def mesh_run(
+    run_dir: str | Path,
+    stride: int = 1,
+    *,
+    voxel_size: float | None = None,
+    smooth: int = 0,
+    workers: int | None = None,
+    on_done: Callable[[Path], None] | None = None,
+) -> list[Path]:
+    """Mesh every ``stride``-th frame of a run into ``DIR/meshes/frame_NNNNN.ply``.
+
+    workers : processes (default: all cores; 1 meshes in this process)
+    on_done : called with each written path (progress bars)
+    Returns : the written paths, in frame order
+    """
+    if stride < 1:
+        raise ValueError(f"stride = {stride!r}: must be >= 1")
+    frames = frame_paths(run_dir)[::stride]
+    jobs = [(str(p), str(mesh_path(run_dir, p)), voxel_size, smooth) for p in frames]
+    workers = min(workers or os.cpu_count() or 1, max(1, len(jobs)))
+    if workers == 1:
+        done: Iterator[str] = map(_mesh_job, jobs)
+        return [_report(Path(p), on_done) for p in done]
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        return [_report(Path(p), on_done) for p in pool.map(_mesh_job, jobs)]
+
+
+def _report(path: Path, on_done: Callable[[Path], None] | None) -> Path:
+    if on_done is not None:
+        on_done(path)
+    return path
