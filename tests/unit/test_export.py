@@ -171,9 +171,10 @@ def test_vtu_holds_frame_arrays_and_intact_bonds(run_dir):
         )
         surf = meshio.read(run_dir / "vtk" / f"snow_{k:05d}.vtu")
         mesh = sphere_mesher(frame)
-        np.testing.assert_array_equal(surf.points, mesh.vertices)
+        # surfaces are float32, like PLY and USD
+        np.testing.assert_allclose(surf.points, mesh.vertices, rtol=1e-6, atol=1e-7)
         np.testing.assert_array_equal(surf.cells_dict["triangle"], mesh.faces)
-        np.testing.assert_array_equal(surf.point_data["Normals"], mesh.normals)
+        np.testing.assert_allclose(surf.point_data["Normals"], mesh.normals, atol=1e-7)
 
 
 def test_pvd_is_a_time_series_of_existing_files(run_dir):

@@ -4,12 +4,13 @@ Written by hand (no VTK or meshio needed at run time) as VTK XML
 UnstructuredGrid files with inline base64 binary arrays (header and data
 encoded apart, the layout meshio writes; ParaView, VTK and meshio read it --
 meshio 5.3 misreads some raw-appended files, and Blender's Sequence Loader
-reads VTU through meshio):
+reads VTU through meshio), zlib-compressed:
 
 - ``DIR/vtk/particles_NNNNN.vtu``: one vertex cell per particle and one line
   cell per intact bond; point data ``velocity, omega, radius, mass, density,
   moisture, fragment, on_roof`` (``on_roof`` as UInt8: VTK has no booleans).
-- ``DIR/vtk/snow_NNNNN.vtu``: the snow surface, triangles with ``Normals``.
+- ``DIR/vtk/snow_NNNNN.vtu``: the snow surface, triangles with ``Normals``
+  (float32, like the PLY and USD exports).
 - ``DIR/snow.pvd``: the time series (timestep = frame ``t`` [s]); part 0 is
   the particles, part 1 the surface. ``DIR/vtk/particles.pvd`` and
   ``DIR/vtk/surface.pvd`` hold each part alone (Glyph filters want only the
@@ -21,6 +22,7 @@ reads VTU through meshio):
 from __future__ import annotations
 
 import base64
+import zlib
 from pathlib import Path
 from typing import Any
 from xml.sax.saxutils import quoteattr
@@ -55,30 +57,35 @@ POINT_DATA = {
 
 
 def vtu_bytes(
-    points: NDArray[np.float64],
-    cells: list[tuple[int, NDArray[np.int64]]],
+    points: NDArray[np.floating],
+    cells: list[tuple[int, NDArray[np.integer]]],
     point_data: dict[str, NDArray[Any]] | None = None,
     field_data: dict[str, NDArray[Any]] | None = None,
     active: dict[str, str] | None = None,
+    compress: bool = True,
 ) -> bytes:
     """One VTK XML UnstructuredGrid file as bytes (inline base64 binary).
 
-    points     : (N, 3) float64 [m]
+    points     : (N, 3) float64 or float32 [m], written in that precision
     cells      : [(vtk_cell_type, (M, k) int connectivity), ...]
     point_data : name -> (N,) or (N, c) array; bools are written as UInt8
     field_data : name -> small array (e.g. ``TimeValue``)
     active     : VTK attribute -> point-data name, e.g. ``{"Normals": "Normals"}``
+    compress   : zlib (level 1, 64 KiB blocks): about 2x smaller for meshes
     """
-    points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    points = np.asarray(points)
+    if points.dtype not in (np.float32, np.float64):
+        points = points.astype(np.float64)
+    points = points.reshape(-1, 3)
     n = len(points)
-    conn = [np.asarray(c, dtype=np.int64) for _, c in cells]
+    conn = [np.asarray(c) for _, c in cells]
     conn = [c[:, None] if c.ndim == 1 else c for c in conn]
-    connectivity = (
-        np.concatenate([c.ravel() for c in conn]) if conn else np.zeros(0, np.int64)
-    )
-    sizes = np.concatenate(
-        [np.full(len(c), c.shape[1], dtype=np.int64) for c in conn]
-        or [np.zeros(0, np.int64)]
+    sizes = [np.full(len(c), c.shape[1], dtype=np.int64) for c in conn]
+    offsets = np.cumsum(np.concatenate(sizes or [np.zeros(0, np.int64)]))
+    last = int(offsets[-1]) if len(offsets) else 0
+    index = np.int32 if max(n, last) < 2**31 else np.int64
+    connectivity = np.concatenate(
+        [c.ravel().astype(index) for c in conn] or [np.zeros(0, index)]
     )
     types = np.concatenate(
         [
@@ -95,21 +102,18 @@ def vtu_bytes(
         kind = _VTK_TYPES[arr.dtype.newbyteorder("=")]
         comps = 1 if arr.ndim <= 1 else int(np.prod(arr.shape[1:]))
         data = np.ascontiguousarray(arr, dtype=arr.dtype.newbyteorder("<")).tobytes()
-        # header and data base64-encoded apart, as VTK and meshio both read
-        text = (
-            base64.b64encode(np.uint64(len(data)).tobytes()) + base64.b64encode(data)
-        ).decode("ascii")
         if comps != 1:
             extra += f' NumberOfComponents="{comps}"'
         return (
             f'<DataArray type="{kind}" Name={quoteattr(name)}{extra} '
-            f'format="binary">{text}</DataArray>'
+            f'format="binary">{_encode(data, compress)}</DataArray>'
         )
 
     xml = [
         '<?xml version="1.0"?>',
-        '<VTKFile type="UnstructuredGrid" version="1.0" '
-        'byte_order="LittleEndian" header_type="UInt64">',
+        '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
+        'header_type="UInt64"'
+        + (' compressor="vtkZLibDataCompressor">' if compress else ">"),
         "<UnstructuredGrid>",
     ]
     if field_data:
@@ -128,14 +132,38 @@ def vtu_bytes(
     xml += [
         "<Cells>",
         array(connectivity, "connectivity"),
-        array(np.cumsum(sizes), "offsets"),
+        array(offsets.astype(index), "offsets"),
         array(types, "types"),
         "</Cells>",
         "</Piece>",
         "</UnstructuredGrid>",
+        "</VTKFile>",
+        "",
     ]
-    xml += ["</VTKFile>", ""]
     return "\n".join(xml).encode("ascii")
+
+
+_BLOCK = 1 << 16  # [bytes] uncompressed zlib block
+
+
+def _encode(data: bytes, compress: bool) -> str:
+    """A binary DataArray's text: base64(UInt64 header) + base64(data).
+
+    Header and data are encoded apart, the layout meshio writes and VTK reads.
+    Compressed: header = [#blocks, block size, last block size, compressed
+    sizes...] (VTK's vtkZLibDataCompressor layout).
+    """
+    if not compress:
+        header = np.array([len(data)], dtype="<u8")
+        body = data
+    else:
+        chunks = [
+            zlib.compress(data[i : i + _BLOCK], 1) for i in range(0, len(data), _BLOCK)
+        ]
+        last = len(data) - (len(chunks) - 1) * _BLOCK if chunks else 0
+        header = np.array([len(chunks), _BLOCK, last, *map(len, chunks)], dtype="<u8")
+        body = b"".join(chunks)
+    return (base64.b64encode(header.tobytes()) + base64.b64encode(body)).decode()
 
 
 def particles_vtu(
@@ -159,13 +187,16 @@ def particles_vtu(
 
 
 def surface_vtu(mesh: Any, t: float) -> bytes:
-    """A triangle mesh (``vertices (V,3)``, ``faces (F,3)``, ``normals (V,3)``)."""
-    vertices = np.asarray(mesh.vertices, dtype=np.float64).reshape(-1, 3)
+    """A triangle mesh (``vertices (V,3)``, ``faces (F,3)``, ``normals (V,3)``).
+
+    Positions and normals in float32 (as in PLY and USD): meshes are large.
+    """
+    vertices = np.asarray(mesh.vertices, dtype=np.float32).reshape(-1, 3)
     faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     data = {}
     normals = getattr(mesh, "normals", None)
     if normals is not None and len(normals) == len(vertices):
-        data["Normals"] = np.asarray(normals, dtype=np.float64)
+        data["Normals"] = np.asarray(normals, dtype=np.float32)
     active = {"Normals": "Normals"} if data else None
     return vtu_bytes(
         vertices, [(VTK_TRIANGLE, faces)], data, {"TimeValue": np.float64(t)}, active
