@@ -3,10 +3,131 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 from collections.abc import Callable
+
+EXIT_FAILED, EXIT_USAGE = 1, 2
 
 
 def register(
     sub: argparse._SubParsersAction,
 ) -> dict[str, Callable[[argparse.Namespace], int]]:
-    return {}
+    p = sub.add_parser(
+        "render",
+        help="meshes, POV-Ray frames, video, contact sheet and timeline of a run",
+        description=(
+            "Turn a finished run folder into DIR/meshes/*.ply (marching cubes), "
+            "DIR/render/*.png (POV-Ray), DIR/snow.mp4, DIR/contact_sheet.png and "
+            "DIR/timeline.png."
+        ),
+    )
+    p.add_argument("dir", help="run folder made by `snowslide run`")
+    p.add_argument("--width", type=_size, default=640, help="image width [px]")
+    p.add_argument("--height", type=_size, default=480, help="image height [px]")
+    p.add_argument(
+        "--stride", type=_positive, default=1, help="render every K-th frame"
+    )
+    p.add_argument(
+        "--preview",
+        action="store_true",
+        help="quick matplotlib render instead of POV-Ray (no POV-Ray needed)",
+    )
+    p.add_argument(
+        "--smooth", type=int, default=None, help="Taubin smoothing iterations"
+    )
+    p.add_argument(
+        "--workers", type=_positive, default=None, help="processes (default: cores)"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    return {"render": cmd_render}
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be an integer >= 1")
+    return value
+
+
+def _size(text: str) -> int:
+    value = _positive(text)
+    if not 16 <= value <= 16384:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed 16 to 16384 pixels")
+    return value
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from snowslide.render.pipeline import SMOOTH, RenderError, render_run
+    from snowslide.render.povray import PovrayMissing
+
+    try:
+        with _Bar(enabled=not args.quiet) as bar:
+            t0 = time.perf_counter()
+            result = render_run(
+                args.dir,
+                width=args.width,
+                height=args.height,
+                stride=args.stride,
+                preview=args.preview,
+                smooth=SMOOTH if args.smooth is None else max(0, args.smooth),
+                workers=args.workers,
+                progress=bar.update,
+            )
+    except (RenderError, PovrayMissing) as exc:
+        print(f"snowslide render: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except RuntimeError as exc:  # POV-Ray itself failed
+        print(f"snowslide render: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    if not args.quiet:
+        n = len(result.frames)
+        print(
+            f"{n} frames in {time.perf_counter() - t0:.1f} s "
+            f"(mesh {sum(result.mesh_s) / n:.2f} s, render "
+            f"{sum(result.render_s) / n:.2f} s per frame per core); "
+            f"contact sheet {result.contact_sheet}, timeline {result.timeline}"
+        )
+    print(f"video: {result.video}")
+    return 0
+
+
+class _Bar:
+    """A rich progress bar over frames (nothing when disabled)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled, self.progress, self.task = enabled, None, None
+
+    def __enter__(self) -> _Bar:
+        if self.enabled:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+
+            self.progress = Progress(
+                TextColumn("rendering"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                TimeRemainingColumn(),
+                transient=True,
+            )
+            self.progress.start()
+            self.task = self.progress.add_task("render", total=None)
+        return self
+
+    def update(self, done: int, total: int) -> None:
+        if self.progress is not None:
+            self.progress.update(self.task, completed=done, total=total)
+
+    def __exit__(self, *exc) -> None:
+        if self.progress is not None:
+            self.progress.stop()

@@ -1,0 +1,138 @@
+"""The pinhole camera shared by the POV-Ray renderer and the preview.
+
+World frame of DESIGN §1 (right-handed, z up). The camera is given by explicit
+vectors, so POV-Ray's pixel for a point is exactly :meth:`Camera.project`'s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from snowslide.scene.roof import RoofGeometry
+
+LANDING = 0.45  # ground kept in view in front of the eave, / eave height [-]
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Perspective camera.
+
+    location : (3,) [m]   eye point
+    look_at  : (3,) [m]   point at the image centre
+    hfov_deg : horizontal field of view [deg]
+    """
+
+    location: tuple[float, float, float]
+    look_at: tuple[float, float, float]
+    hfov_deg: float = 55.0
+
+    def basis(self) -> tuple[NDArray, NDArray, NDArray]:
+        """Unit (forward, right, up) vectors; right-handed, z is the sky."""
+        forward = np.subtract(self.look_at, self.location).astype(np.float64)
+        forward /= np.linalg.norm(forward)
+        right = np.cross(forward, [0.0, 0.0, 1.0])
+        right /= np.linalg.norm(right)
+        return forward, right, np.cross(right, forward)
+
+    def screen(self, aspect: float) -> tuple[NDArray, NDArray, NDArray]:
+        """POV-Ray's (direction, right, up): pixel ray = direction + u right + v up,
+        u in [-1/2, 1/2] left to right, v in [-1/2, 1/2] bottom to top."""
+        forward, right, up = self.basis()
+        span = 2.0 * math.tan(math.radians(self.hfov_deg) / 2.0)
+        return forward, right * span, up * span / aspect
+
+    def project(
+        self, points: NDArray[np.float64], width: int, height: int
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Pixel coordinates (column, row from the top) and depth of world points.
+
+        points  : (M, 3) [m]
+        Returns : (M, 2) float64 pixel coordinates, (M,) float64 depth [m] along
+                  the view direction (<= 0 behind the camera)
+        """
+        forward, right, up = self.basis()
+        span = 2.0 * math.tan(math.radians(self.hfov_deg) / 2.0)
+        d = np.asarray(points, dtype=np.float64).reshape(-1, 3) - self.location
+        depth = d @ forward
+        safe = np.where(depth > 1e-9, depth, 1e-9)
+        u = (d @ right) / (safe * span)
+        v = (d @ up) / (safe * span * height / width)
+        return np.stack([(u + 0.5) * width, (0.5 - v) * height], axis=1), depth
+
+
+def house_box(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(lo, hi) corners [m] of the roofed footprint, ground to ridge."""
+    corners = []
+    for f in range(roof.n_faces):
+        for a in (0.0, roof.width[f]):
+            for b in (0.0, roof.length[f]):
+                corners.append(roof.origin[f] + a * roof.across[f] + b * roof.up[f])
+    pts = np.array(corners)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lo[2] = 0.0
+    return lo, hi
+
+
+def key_points(roof: RoofGeometry) -> NDArray[np.float64]:
+    """(M, 3) points [m] a view must hold: the house to a snow depth above the
+    ridge, and the ground in front of the eave where sliding snow lands."""
+    lo, hi = house_box(roof)
+    eave = float(roof.origin[0, 2])
+    hi = hi + np.array([0.0, 0.0, 0.3])
+    land = (lo[0], 0.0, 0.0), (hi[0], LANDING * eave, 0.0)
+    boxes = [(lo, hi), (np.array(land[0]), np.array(land[1]))]
+    return np.array(
+        [
+            (a[0] if i else b[0], a[1] if j else b[1], a[2] if k else b[2])
+            for a, b in boxes
+            for i in (0, 1)
+            for j in (0, 1)
+            for k in (0, 1)
+        ]
+    )
+
+
+def default_camera(
+    roof: RoofGeometry,
+    hfov_deg: float = 50.0,
+    azimuth_deg: float = 55.0,
+    eye_height: float = 0.7,
+    margin: float = 0.06,
+    aspect: float = 4.0 / 3.0,
+) -> Camera:
+    """The view of the paper's Figs. 4-5: from the side of the eave, below it,
+    looking up at the eave, framing the house and the ground in front of it
+    (where the snow lands, y > 0).
+
+    azimuth_deg : camera bearing from +y toward +x [deg] (90: along the eave)
+    eye_height  : camera height / eave height [-]
+    margin      : free border, fraction of the image size [-]
+    """
+    pts = key_points(roof)
+    target = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    az = math.radians(azimuth_deg)
+    eye_z = eye_height * float(roof.origin[0, 2])
+    width, height = 1000, round(1000 / aspect)
+
+    def camera_at(distance: float) -> Camera:
+        loc = target + distance * np.array([math.sin(az), math.cos(az), 0.0])
+        loc[2] = eye_z
+        return Camera(tuple(map(float, loc)), tuple(map(float, target)), hfov_deg)
+
+    def fits(distance: float) -> bool:
+        pix, depth = camera_at(distance).project(pts, width, height)
+        lo = np.array([width, height]) * margin
+        hi = np.array([width, height]) * (1.0 - margin)
+        return bool(np.all(depth > 0.1) and np.all((pix >= lo) & (pix <= hi)))
+
+    near, far = 0.5, 1.0
+    while not fits(far) and far < 1e4:
+        near, far = far, 2.0 * far
+    for _ in range(40):  # bisect to the closest distance that frames everything
+        mid = 0.5 * (near + far)
+        near, far = (near, mid) if fits(mid) else (mid, far)
+    return camera_at(far)

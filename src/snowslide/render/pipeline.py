@@ -1,0 +1,201 @@
+"""``snowslide render``: a finished run -> meshes, frames, video, contact sheet,
+timeline.
+
+Every frame is one job (load, mesh, write PLY, write the POV-Ray scene, run
+POV-Ray single-threaded); jobs run in a process pool over all cores.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+
+from snowslide.config import Scenario, ScenarioError
+from snowslide.io.frames import frame_paths, load_frame
+from snowslide.render.camera import Camera, default_camera
+from snowslide.scene.roof import RoofGeometry, build_roof
+
+RENDER_DIR = "render"
+VIDEO = "snow.mp4"
+CONTACT_SHEET = "contact_sheet.png"
+SMOOTH = 2  # Taubin iterations for rendered meshes
+
+
+class RenderError(RuntimeError):
+    """A run folder that cannot be rendered; the message is for the user."""
+
+
+@dataclass
+class RunFolder:
+    path: Path
+    scenario: Scenario
+    roof: RoofGeometry
+    frames: list[Path]
+
+
+def open_run(run_dir: str | Path) -> RunFolder:
+    """Check that ``run_dir`` is a finished run folder (DESIGN §8)."""
+    path = Path(run_dir)
+    if not path.is_dir():
+        raise RenderError(f"no run folder at {path}")
+    toml = path / "scenario.toml"
+    if not toml.is_file():
+        raise RenderError(f"{path} is not a run folder: no scenario.toml")
+    try:
+        scenario = Scenario.from_toml(toml).resolved()
+    except ScenarioError as exc:
+        raise RenderError(f"{toml}: {exc}") from None
+    if not (path / "summary.json").is_file():
+        raise RenderError(f"{path} has no summary.json: is the run finished?")
+    frames = frame_paths(path)
+    if not frames:
+        raise RenderError(f"{path} has no frames/frame_NNNNN.npz to render")
+    return RunFolder(path, scenario, build_roof(scenario.roof), frames)
+
+
+@dataclass(frozen=True)
+class FrameJob:
+    frame: str  # frames/frame_NNNNN.npz
+    mesh: str  # meshes/frame_NNNNN.ply
+    png: str  # render/frame_NNNNN.png
+    width: int
+    height: int
+    camera: Camera
+    roof: RoofGeometry
+    smooth: int
+    voxel_size: float | None
+    povray: str | None  # None: matplotlib preview
+    threads: int = 1
+
+
+@dataclass
+class FrameDone:
+    png: Path
+    t: float
+    mesh_s: float
+    render_s: float
+
+
+def render_job(job: FrameJob) -> FrameDone:
+    """One frame: mesh it, write its PLY, render its PNG."""
+    from snowslide.render import povray
+    from snowslide.surface import extract, write_ply
+
+    t0 = time.perf_counter()
+    frame = load_frame(job.frame)
+    mesh = extract(frame, voxel_size=job.voxel_size, smooth=job.smooth)
+    write_ply(mesh, job.mesh)
+    t1 = time.perf_counter()
+    png = Path(job.png)
+    if job.povray is None:
+        from snowslide.render.preview import render_preview
+
+        render_preview(mesh, job.roof, job.camera, png, job.width, job.height)
+    else:
+        text = povray.frame_text(mesh)
+        povray.render_pov(text, png, job.width, job.height, job.povray, job.threads)
+    return FrameDone(png, float(frame["t"]), t1 - t0, time.perf_counter() - t1)
+
+
+@dataclass
+class RenderResult:
+    frames: list[Path]
+    times: list[float]
+    video: Path
+    contact_sheet: Path
+    timeline: Path
+    mesh_s: list[float] = field(default_factory=list)
+    render_s: list[float] = field(default_factory=list)
+
+
+def render_run(
+    run_dir: str | Path,
+    width: int = 640,
+    height: int = 480,
+    stride: int = 1,
+    preview: bool = False,
+    smooth: int = SMOOTH,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> RenderResult:
+    """Render a finished run; see the module docstring.
+
+    progress : called as ``progress(done, total)`` after each frame
+    """
+    from snowslide.plots import timeline_plot
+    from snowslide.render import povray
+    from snowslide.render.video import contact_sheet, write_video
+    from snowslide.surface import mesh_path
+
+    if width < 16 or height < 16:
+        raise RenderError(f"image size {width}x{height}: at least 16x16 pixels")
+    if stride < 1:
+        raise RenderError(f"--stride {stride}: must be >= 1")
+    run = open_run(run_dir)
+    exe = None if preview else povray.find_povray()
+    out = run.path / RENDER_DIR
+    out.mkdir(exist_ok=True)
+    camera = default_camera(run.roof, aspect=width / height)
+    povray.write_scene(out, run.roof, camera, width / height)
+    frames = run.frames[::stride]
+    for stale in set(out.glob("frame_[0-9]*.png")) - {
+        out / f"{p.stem}.png" for p in frames
+    }:
+        stale.unlink()
+    workers = max(1, min(workers or os.cpu_count() or 1, len(frames)))
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    jobs = [
+        FrameJob(
+            str(p),
+            str(mesh_path(run.path, p)),
+            str(out / f"{p.stem}.png"),
+            width,
+            height,
+            camera,
+            run.roof,
+            smooth,
+            run.scenario.snowpack.radius if preview else None,  # coarse preview mesh
+            exe,
+            threads,
+        )
+        for p in frames
+    ]
+    done: dict[str, FrameDone] = {}
+    if progress:
+        progress(0, len(jobs))
+    if workers == 1:
+        for job in jobs:
+            done[job.png] = render_job(job)
+            if progress:
+                progress(len(done), len(jobs))
+    else:
+        ctx = get_context("spawn")  # no fork of a threaded parent (progress bars)
+        with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+            futures = {pool.submit(render_job, job): job for job in jobs}
+            for fut in as_completed(futures):
+                done[futures[fut].png] = fut.result()
+                if progress:
+                    progress(len(done), len(jobs))
+    results = [done[job.png] for job in jobs]
+    pngs, times = [r.png for r in results], [r.t for r in results]
+    fps = 1.0 / (run.scenario.output.frame_interval * stride)
+    return RenderResult(
+        frames=pngs,
+        times=times,
+        video=write_video(pngs, run.path / VIDEO, _ffmpeg_fps(fps)),
+        contact_sheet=contact_sheet(pngs, times, run.path / CONTACT_SHEET),
+        timeline=timeline_plot(run.path),
+        mesh_s=[r.mesh_s for r in results],
+        render_s=[r.render_s for r in results],
+    )
+
+
+def _ffmpeg_fps(fps: float) -> float:
+    """The frame rate rounded to 1e-3 (ffmpeg wants a clean rational)."""
+    return max(round(fps, 3), 1e-3) if math.isfinite(fps) else 30.0

@@ -1,0 +1,235 @@
+"""POV-Ray scenes of a run and the POV-Ray runner (paper §III: marching cubes,
+then POV-Ray).
+
+A frame's scene is ``scene.inc`` (sky, light, ground, house, roof, camera:
+the same for every frame) plus the frame's snow as a ``mesh2``. POV-Ray's
+default I/O policy only reads and writes the current folder (and /tmp, $HOME),
+so POV-Ray runs inside ``DIR/render`` with plain file names.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from snowslide.io.frames import write_atomic
+from snowslide.render.camera import Camera, house_box
+from snowslide.scene.roof import RoofGeometry
+from snowslide.surface import Mesh
+
+SCENE_INC = "scene.inc"
+ROOF_THICKNESS = 0.04  # [m] roof deck drawn under each face
+WALL_INSET = 0.18  # fraction of the face length the walls stand back from the eave
+
+# Snow: bright, bluish in the shadows, lit through from behind a little
+# (the second diffuse value), faint grain, almost no highlight: not plastic.
+_MATERIALS = """\
+#declare Snow = texture {
+  pigment { rgb <0.94, 0.96, 1.0> }
+  normal { granite 0.12 scale 0.02 }
+  finish {
+    ambient 0 emission rgb <0.035, 0.045, 0.07>
+    diffuse 0.82, 0.28 brilliance 0.8
+    specular 0.06 roughness 0.06
+  }
+}
+#declare RoofMetal = texture {
+  pigment { rgb <0.16, 0.19, 0.22> }
+  finish { ambient 0 diffuse 0.6 specular 0.25 roughness 0.03 metallic 0.6 }
+}
+#declare Fascia = texture {
+  pigment { rgb <0.85, 0.84, 0.8> } finish { ambient 0 diffuse 0.7 }
+}
+#declare Wall = texture {
+  pigment { gradient z scale 0.16 color_map {
+    [0.0 rgb <0.47, 0.3, 0.19>] [0.9 rgb <0.5, 0.32, 0.2>]
+    [0.9 rgb <0.36, 0.22, 0.14>] [1.0 rgb <0.36, 0.22, 0.14>] } }
+  finish { ambient 0 diffuse 0.75 }
+}
+#declare Ground = texture {
+  pigment { granite color_map { [0 rgb <0.23, 0.22, 0.2>] [1 rgb <0.33, 0.32, 0.3>] }
+    scale 0.4 }
+  normal { bumps 0.3 scale 0.05 }
+  finish { ambient 0 diffuse 0.8 }
+}
+"""
+
+_SKY_AND_LIGHT = """\
+sky_sphere { pigment { gradient z
+  color_map { [0.0 rgb <0.80, 0.85, 0.92>] [0.12 rgb <0.62, 0.74, 0.9>]
+              [0.5 rgb <0.35, 0.52, 0.82>] [1.0 rgb <0.3, 0.45, 0.78>] } } }
+fog { distance 120 rgb <0.8, 0.85, 0.92> }
+light_source { <SUN> rgb <1.0, 0.97, 0.9> * 1.25
+  area_light <0.9, 0, 0>, <0, 0.9, 0>, 3, 3 adaptive 1 jitter orient circular }
+light_source { <FILL> rgb <0.5, 0.6, 0.75> * 0.55 shadowless }
+light_source { <BOUNCE> rgb <0.32, 0.3, 0.28> * 0.35 shadowless }
+"""
+
+
+class PovrayMissing(RuntimeError):
+    """No POV-Ray executable; the message says how to get one."""
+
+
+def find_povray() -> str:
+    """Path of the POV-Ray executable (``$SNOWSLIDE_POVRAY`` or ``povray``)."""
+    exe = os.environ.get("SNOWSLIDE_POVRAY") or "povray"
+    found = shutil.which(exe)
+    if not found:
+        raise PovrayMissing(
+            f"POV-Ray not found ({exe!r}): install it with "
+            "`sudo apt-get install povray`, or use --preview for a quick "
+            "matplotlib render"
+        )
+    return found
+
+
+def _vec(p) -> str:
+    return f"<{p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}>"
+
+
+def camera_text(camera: Camera, aspect: float) -> str:
+    direction, right, up = camera.screen(aspect)
+    return (
+        "camera { perspective\n"
+        f"  location {_vec(camera.location)}\n"
+        f"  direction {_vec(direction)}\n"
+        f"  right {_vec(right)}\n"
+        f"  up {_vec(up)}\n}}\n"
+    )
+
+
+def _face_matrix(roof: RoofGeometry, f: int) -> str:
+    a, b, c, o = roof.across[f], roof.up[f], roof.normal[f], roof.origin[f]
+    return "matrix <" + ", ".join(f"{v:.6g}" for v in (*a, *b, *c, *o)) + ">"
+
+
+def house_text(roof: RoofGeometry) -> str:
+    """Roof faces as thin boxes under each face, fascia, and the walls below."""
+    out = []
+    for f in range(roof.n_faces):
+        w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS
+        out.append(
+            f"box {{ <0, 0, {-t:.6g}>, <{w:.6g}, {length:.6g}, -0.001> "
+            f"texture {{ RoofMetal }} {_face_matrix(roof, f)} }}\n"
+            f"box {{ <-0.005, -0.004, {-2.5 * t:.6g}>, <{w + 0.005:.6g}, 0.02, "
+            f"{-t:.6g}> texture {{ Fascia }} {_face_matrix(roof, f)} }}\n"
+        )
+    lo, hi = house_box(roof)
+    eave = min(0.3, WALL_INSET * float(roof.length[0]))  # [m] eave overhang
+    lo_w = lo + np.array([0.5 * eave, eave, 0.0])
+    hi_w = hi - np.array([0.5 * eave, eave, 0.0])
+    if roof.n_faces == 1:  # a shed's back wall stands under the ridge
+        lo_w[1] = lo[1] + 0.02
+    clips = "".join(
+        f"  plane {{ {_vec(roof.normal[f])}, "
+        f"{float(roof.normal[f] @ roof.origin[f]) - ROOF_THICKNESS:.6g} }}\n"
+        for f in range(roof.n_faces)
+    )
+    out.append(
+        "intersection {\n"
+        f"  box {{ {_vec(lo_w)}, {_vec(hi_w)} }}\n{clips}"
+        "  texture { Wall }\n}\n"
+    )
+    return "".join(out)
+
+
+def sun_positions(roof: RoofGeometry) -> dict[str, str]:
+    lo, hi = house_box(roof)
+    s = max(float(np.max(hi - lo)), 3.0)
+    return {
+        "<SUN>": _vec((14.0 * s, 18.0 * s, 22.0 * s)),
+        "<FILL>": _vec((-6.0 * s, 10.0 * s, 12.0 * s)),
+        "<BOUNCE>": _vec((2.0 * s, 4.0 * s, -6.0 * s)),
+    }
+
+
+def scene_text(roof: RoofGeometry, camera: Camera, aspect: float) -> str:
+    """``scene.inc``: everything but the snow."""
+    sky = _SKY_AND_LIGHT
+    for key, value in sun_positions(roof).items():
+        sky = sky.replace(key, value)
+    return (
+        "// snowslide: static scene (sky, light, ground, house, roof, camera)\n"
+        "#version 3.7;\n"
+        "global_settings { assumed_gamma 1.0 max_trace_level 6 }\n"
+        + _MATERIALS
+        + sky
+        + camera_text(camera, aspect)
+        + "plane { z, 0 texture { Ground } }\n"
+        + house_text(roof)
+    )
+
+
+def _rows(array: np.ndarray, fmt: str) -> str:
+    """Rows as POV-Ray vectors ``<a,b,c>``, comma separated."""
+    buf = io.StringIO()
+    np.savetxt(buf, array, fmt=f"<{fmt},{fmt},{fmt}>", newline=",\n")
+    return buf.getvalue()[:-2]  # no comma after the last row
+
+
+def mesh2_text(mesh: Mesh, texture: str = "Snow") -> str:
+    """A ``mesh2`` with per-vertex normals; empty string for an empty mesh."""
+    if len(mesh.faces) == 0:
+        return ""
+    v, n, f = mesh.vertices, mesh.normals, mesh.faces
+    return (
+        f"mesh2 {{\n vertex_vectors {{ {len(v)},\n{_rows(v, '%.5f')}\n }}\n"
+        f" normal_vectors {{ {len(n)},\n{_rows(n, '%.4f')}\n }}\n"
+        f" face_indices {{ {len(f)},\n{_rows(f, '%d')}\n }}\n"
+        f" texture {{ {texture} }}\n}}\n"
+    )
+
+
+def frame_text(mesh: Mesh) -> str:
+    return f'#include "{SCENE_INC}"\n' + mesh2_text(mesh)
+
+
+def write_scene(render_dir: Path, roof: RoofGeometry, camera: Camera, aspect: float):
+    text = scene_text(roof, camera, aspect)
+    write_atomic(render_dir / SCENE_INC, lambda fh: fh.write(text), binary=False)
+
+
+def render_pov(
+    pov_text: str,
+    png: Path,
+    width: int,
+    height: int,
+    povray: str,
+    threads: int = 1,
+    quality: int = 9,
+    antialias: float = 0.3,
+) -> None:
+    """Render one scene to ``png`` (atomically) in ``png``'s folder."""
+    folder = png.parent
+    stem = f".{png.stem}.{os.getpid()}"
+    pov, tmp = folder / f"{stem}.pov", folder / f"{stem}.png"
+    pov.write_text(pov_text, encoding="utf-8")
+    cmd = [
+        povray,
+        f"+I{pov.name}",
+        f"+O{tmp.name}",
+        f"+W{width}",
+        f"+H{height}",
+        f"+Q{quality}",
+        f"+WT{threads}",
+        "+FN8",
+        "-D",
+        "-V",
+        "+GA",
+    ]
+    if antialias:
+        cmd += [f"+A{antialias}", "+AM2", "+R2"]
+    try:
+        proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
+        if proc.returncode != 0 or not tmp.exists():
+            tail = " | ".join(proc.stderr.strip().splitlines()[-4:])
+            raise RuntimeError(f"POV-Ray failed on {png.name}: {tail}")
+        os.replace(tmp, png)
+    finally:
+        pov.unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)

@@ -1,0 +1,145 @@
+"""Quick preview frames without POV-Ray: a painter's-algorithm rasteriser in
+matplotlib (Agg) through the same :class:`Camera` as the POV-Ray scenes, so a
+preview frames the scene exactly as the final render does.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from snowslide.io.frames import write_atomic
+from snowslide.render.camera import Camera, house_box
+from snowslide.scene.roof import RoofGeometry
+from snowslide.surface import Mesh
+
+SUN = np.array([14.0, 18.0, 22.0]) / np.linalg.norm([14.0, 18.0, 22.0])
+SKY_TOP, SKY_LOW = (0.55, 0.68, 0.88), (0.82, 0.86, 0.92)
+SNOW, ROOF = (0.94, 0.96, 1.0), (0.2, 0.23, 0.27)
+WALL, GROUND = (0.5, 0.32, 0.2), (0.3, 0.29, 0.27)
+
+
+def _roof_z(roof: RoofGeometry, x: float, y: float) -> float:
+    """Height [m] of the lowest roof plane above the point (x, y)."""
+    z = np.inf
+    for f in range(roof.n_faces):
+        n, o = roof.normal[f], roof.origin[f]
+        z = min(z, o[2] - (n[0] * (x - o[0]) + n[1] * (y - o[1])) / n[2])
+    return float(z)
+
+
+def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
+    """(polygon (4, 3) [m], base colour) of the house walls and the roof faces;
+    walls are quads whose tops follow the roof (a gable end as two quads)."""
+    lo, hi = house_box(roof)
+    eave = min(0.3, 0.18 * float(roof.length[0]))
+    x0, x1 = lo[0] + 0.5 * eave, hi[0] - 0.5 * eave
+    y0, y1 = lo[1] + (eave if roof.n_faces > 1 else 0.02), hi[1] - eave
+    ys = [y0, y1]
+    ridge_y = float(roof.origin[0, 1] + roof.length[0] * roof.up[0, 1])
+    if roof.n_faces > 1 and y0 < ridge_y < y1:
+        ys = [y0, ridge_y, y1]
+    polys: list[tuple[NDArray, tuple]] = []
+    for x in (x0, x1):  # side walls, in strips between the sample points
+        for ya, yb in zip(ys[:-1], ys[1:], strict=True):
+            quad = [(x, ya, 0), (x, yb, 0), (x, yb, _roof_z(roof, x, yb)),
+                    (x, ya, _roof_z(roof, x, ya))]  # fmt: skip
+            polys.append((np.array(quad, dtype=np.float64), WALL))
+    for y in (y0, y1):  # front and back walls
+        z = _roof_z(roof, 0.0, y)
+        quad = [(x0, y, 0), (x1, y, 0), (x1, y, z), (x0, y, z)]
+        polys.append((np.array(quad, dtype=np.float64), WALL))
+    for f in range(roof.n_faces):
+        o, a, b = roof.origin[f], roof.across[f], roof.up[f]
+        w, length = roof.width[f], roof.length[f]
+        quad = np.array([o, o + w * a, o + w * a + length * b, o + length * b])
+        polys.append((quad, ROOF))
+    return polys
+
+
+def render_preview(
+    mesh: Mesh,
+    roof: RoofGeometry,
+    camera: Camera,
+    path: str | Path,
+    width: int,
+    height: int,
+) -> Path:
+    """Write a shaded preview PNG of the snow mesh on its roof."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.collections import PolyCollection
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width / 100.0, height / 100.0), dpi=100)
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    ax.set_xlim(0, width)
+    ax.set_ylim(height, 0)
+    ax.axis("off")
+    sky = np.linspace(0.0, 1.0, 64)[:, None, None]
+    gradient = (1 - sky) * np.array(SKY_TOP) + sky * np.array(SKY_LOW)
+    ax.imshow(gradient, extent=(0, width, height, 0), aspect="auto", zorder=0)
+    ground = _ground_polygon(camera, width, height)
+    if ground is not None:
+        ax.fill(ground[:, 0], ground[:, 1], color=GROUND, zorder=1, lw=0)
+
+    polys = static_polygons(roof)
+    quads = np.array([p for p, _ in polys])  # (Q, 4, 3)
+    tris = mesh.vertices[mesh.faces] if len(mesh.faces) else np.zeros((0, 3, 3))
+    quad_n = np.cross(quads[:, 1] - quads[:, 0], quads[:, 2] - quads[:, 0])
+    to_eye = np.asarray(camera.location) - quads.mean(axis=1)
+    quad_n *= np.sign(np.einsum("ij,ij->i", quad_n, to_eye))[:, None]  # lit side
+    tri_n = mesh.normals[mesh.faces].mean(axis=1) if len(tris) else np.zeros((0, 3))
+    normals = np.concatenate([quad_n, tri_n])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+    base = np.array([c for _, c in polys] + [SNOW] * len(tris)).reshape(-1, 3)
+    shade = 0.4 + 0.6 * np.clip(normals @ SUN, 0.0, 1.0)
+    pq, dq = camera.project(quads.reshape(-1, 3), width, height)
+    pt, dt = camera.project(tris.reshape(-1, 3), width, height)
+    shapes = list(pq.reshape(-1, 4, 2)) + list(pt.reshape(-1, 3, 2))
+    depth = np.concatenate(
+        [dq.reshape(-1, 4).min(axis=1), dt.reshape(-1, 3).min(axis=1)]
+    )
+    far = np.concatenate(
+        [dq.reshape(-1, 4).mean(axis=1), dt.reshape(-1, 3).mean(axis=1)]
+    )
+    order = np.argsort(-far)
+    order = order[depth[order] > 0.05]
+    collection = PolyCollection(
+        [shapes[i] for i in order],
+        facecolors=np.clip(base[order] * shade[order, None], 0.0, 1.0),
+        edgecolors="none",
+        antialiaseds=False,
+        zorder=2,
+    )
+    ax.add_collection(collection)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    write_atomic(path, lambda fh: fh.write(buf.getvalue()))
+    return Path(path)
+
+
+def _normal(poly: NDArray) -> NDArray:
+    n = np.cross(poly[1] - poly[0], poly[2] - poly[0])
+    length = np.linalg.norm(n)
+    return n / length if length > 0.0 else np.array([0.0, 0.0, 1.0])
+
+
+def _ground_polygon(camera: Camera, width: int, height: int) -> NDArray | None:
+    """Pixels below the horizon, as a polygon (None if the ground is out of view)."""
+    forward, _, _ = camera.basis()
+    far = 500.0
+    flat = np.array([forward[0], forward[1], 0.0])
+    flat /= max(np.linalg.norm(flat), 1e-12)
+    side = np.cross(flat, [0.0, 0.0, 1.0])
+    centre = np.array(camera.location) * [1.0, 1.0, 0.0] + far * flat
+    horizon = [centre - far * side, centre + far * side]
+    pix, depth = camera.project(np.array(horizon), width, height)
+    if np.any(depth <= 0.0):
+        return None
+    row = float(np.clip(pix[:, 1].mean(), -1.0, height + 1.0))
+    return np.array([[0, row], [width, row], [width, height + 1], [0, height + 1]])
