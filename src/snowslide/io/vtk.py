@@ -224,7 +224,12 @@ class VtkWriter:
 
     needs_mesh = True
 
-    def __init__(self, run_dir: str | Path, bond_i=None, bond_j=None) -> None:
+    def __init__(
+        self,
+        run_dir: str | Path,
+        bond_i: NDArray[np.integer] | None = None,
+        bond_j: NDArray[np.integer] | None = None,
+    ) -> None:
         self.run_dir = Path(run_dir)
         self.dir = self.run_dir / "vtk"
         self.dir.mkdir(parents=True, exist_ok=True)
