@@ -20,7 +20,7 @@ EXIT_FAILED, EXIT_USAGE = 1, 2
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, status 2, as argparse does
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_USAGE, f"snowslide: error: {self.prog}: {message}\n")
 
 
 def load_scenario(path: str | None, sets: Sequence[str]) -> Scenario:

@@ -121,7 +121,7 @@ class Snowpack(_Section):
     jitter: float = Field(0.02, ge=0.0, le=0.2)  # fraction of the radius
     eave_gap: float = -0.12  # [m] along the slope; < 0 overhangs the eave
     density_min: float = Field(150.0, ge=30.0, le=917.0)  # [kg/m^3]
-    density_max: float = Field(450.0, ge=30.0, le=917.0)  # [kg/m^3]
+    density_max: float = Field(500.0, ge=30.0, le=917.0)  # [kg/m^3]
     density_width_weight: float = Field(1.0, ge=0.0)  # Fig. 1, across the eave
     density_slope_weight: float = Field(1.0, ge=0.0)  # Fig. 1, eave vs ridge
     density_depth_weight: float = Field(1.0, ge=0.0)  # Fig. 2, bottom vs top

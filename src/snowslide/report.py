@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -32,13 +33,12 @@ def print_info(run_dir: Path) -> int:
 
     console = Console()
     if not run_dir.is_dir():
-        console.print(f"[red]snowslide: error: {run_dir}: no such run folder[/red]")
+        print(f"snowslide: error: {run_dir}: no such run folder", file=sys.stderr)
         return 2
     frames = frame_paths(run_dir)
     if not frames:
-        console.print(
-            f"[red]snowslide: error: {run_dir}: no frames (not a run folder?)[/red]"
-        )
+        print(f"snowslide: error: {run_dir}: no frames (not a run folder?)",
+              file=sys.stderr)
         return 2
     complete, why = run_status(run_dir)
     first = load_frame(frames[0])

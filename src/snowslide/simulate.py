@@ -246,6 +246,7 @@ def run(
         lambda fh: np.savez(fh, bond_i=b.i, bond_j=b.j, rest_length=b.rest_length),
     )
     engine = Engine.from_scene(scene, dt)
+    engine.advance(0)  # compile (or load from cache) outside the timed loop
     e_budget = _energy_budget(scene)
     summary: dict[str, Any] = {
         "particles": scene.particles.n,

@@ -197,11 +197,6 @@ def test_force_overwrites_a_previous_run(tiny_run: Path, tiny_rerun: Path) -> No
     np.testing.assert_array_equal(first["x"], load_frame(frame_paths(tiny_run)[0])["x"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="report.print_info prints its errors with rich to stdout, wrapped at "
-    "the console width, instead of one line on stderr",
-)
 def test_info_on_a_folder_without_frames_is_one_line_error(cli, tmp_path: Path) -> None:
     missing = tmp_path / ("a_long_folder_name_" * 4) / "run"
     proc = cli("info", missing)

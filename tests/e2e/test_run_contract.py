@@ -111,12 +111,6 @@ def test_summary_timeline_has_one_entry_per_frame(summary: dict, frames) -> None
     assert bonds == sorted(bonds, reverse=True)  # broken bonds stay broken
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="simulate.run times the first engine.advance, which includes numba's "
-    "compile or cache load (seconds), although DESIGN §8 says stepping_time "
-    "counts no compile",
-)
 def test_stepping_time_excludes_compile(summary: dict) -> None:
     # 18 particles x ~550 steps: milliseconds compiled; seconds only with the JIT
     assert summary["stepping_time"] < 1.0

@@ -46,11 +46,6 @@ def test_defaults_are_designs_key_table() -> None:
     assert s.output.frame_interval == 1.0 / 30.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="config.Snowpack.density_max defaults to 450 kg/m^3; DESIGN §6 says the "
-    "density range defaults to 150-500 kg/m^3",
-)
 def test_default_density_range_is_designs() -> None:
     p = Scenario().snowpack
     assert (p.density_min, p.density_max) == (150.0, 500.0)

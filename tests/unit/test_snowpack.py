@@ -267,14 +267,8 @@ def test_mass_is_density_times_packing_volume(lattice: str) -> None:
     np.testing.assert_allclose(p.radius, r)  # one radius for the whole pack
 
 
-HCP_EXTENT_BUG = pytest.mark.xfail(
-    strict=True,
-    reason="pack_extent adds one r to the hcp width, but rows that are odd both "
-    "along the slope and in height are shifted by 2 r, so the pack is r wider than "
-    "pack_extent says and is not centred on the roof",
-)
 PACK_SHAPES = [
-    pytest.param("hcp", (25, 15, 4), marks=HCP_EXTENT_BUG, id="hcp-default"),
+    pytest.param("hcp", (25, 15, 4), id="hcp-default"),
     pytest.param("hcp", (25, 1, 4), id="hcp-one-row"),
     pytest.param("hcp", (25, 15, 1), id="hcp-one-layer"),
     pytest.param("cubic", (25, 15, 4), id="cubic-default"),

@@ -74,7 +74,7 @@ def roof_contact(
     un = u0 * n0 + u1 * n1 + u2 * n2
     kt = kt_ratio * k
     cap = friction_cap(fn, mu_s, mu_k, adhesion[i], stuck[i] != 0)
-    # critically damped tangential dashpot: a static load never overshoots
+    # critically damped stick spring: its oscillations die within one period
     ft = capped_spring(
         u0 - un * n0,
         u1 - un * n1,

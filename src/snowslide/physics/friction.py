@@ -1,10 +1,10 @@
 """Tangential stick-slip spring shared by roof, ground and particle contacts.
 
 The spring accumulates the tangential displacement of the other body relative
-to this one. Its elastic force is capped (Coulomb): past the cap the contact
-slides, the spring is cut back to the capped length and the force is exactly
-the cap (Cundall & Strack 1979, docs/references.md). The dashpot acts only
-while the contact sticks, so a sliding contact carries exactly mu N.
+to this one. The spring-dashpot force is capped (Coulomb): past the cap the
+contact slides, the force is exactly the cap and the spring is cut back to carry
+it alone (Cundall & Strack 1979, docs/references.md). So friction never exceeds
+its cap, and a sliding contact carries exactly mu N.
 """
 
 from __future__ import annotations
@@ -26,19 +26,14 @@ def capped_spring(u0, u1, u2, w0, w1, w2, dt, k_t, eta_t, cap):
     u0 += w0 * dt
     u1 += w1 * dt
     u2 += w2 * dt
-    mag = k_t * (u0 * u0 + u1 * u1 + u2 * u2) ** 0.5
+    f0 = k_t * u0 + eta_t * w0
+    f1 = k_t * u1 + eta_t * w1
+    f2 = k_t * u2 + eta_t * w2
+    mag = (f0 * f0 + f1 * f1 + f2 * f2) ** 0.5
     if mag <= cap:
-        return (
-            k_t * u0 + eta_t * w0,
-            k_t * u1 + eta_t * w1,
-            k_t * u2 + eta_t * w2,
-            u0,
-            u1,
-            u2,
-            False,
-        )
-    s = cap / mag  # sliding: the spring is cut back to the cap, no dashpot
-    u0 *= s
-    u1 *= s
-    u2 *= s
-    return k_t * u0, k_t * u1, k_t * u2, u0, u1, u2, True
+        return f0, f1, f2, u0, u1, u2, False
+    s = cap / mag  # sliding: exactly the cap, the spring cut back to carry it
+    f0 *= s
+    f1 *= s
+    f2 *= s
+    return f0, f1, f2, f0 / k_t, f1 / k_t, f2 / k_t, True

@@ -75,7 +75,7 @@ def lattice_local(pack: Snowpack, rng: np.random.Generator) -> NDArray[np.float6
     )
     i, j, k = i.ravel(), j.ravel(), k.ravel()
     if pack.lattice == "hcp":
-        a = r + 2.0 * r * i + r * (j % 2) + r * (k % 2)
+        a = r + 2.0 * r * i + r * ((j + k) % 2)  # layer B: rows shifted by r
         s = r + dy * j + (r / math.sqrt(3.0)) * (k % 2)
     else:
         a = r + 2.0 * r * i
