@@ -260,3 +260,25 @@ def test_render_a_real_tiny_run(tmp_path):
     done = snowslide("render", str(out), "--width", str(W), "--height", str(H))
     assert done.returncode == 0, done.stderr
     assert (out / "snow.mp4").stat().st_size > 0
+
+
+def test_povray_failure_is_one_line_exit_1(synthetic_run, tmp_path, capsys):
+    run = tmp_path / "run"
+    outputs = shutil.ignore_patterns("render", "snow.mp4", "*.png", "meshes")
+    shutil.copytree(synthetic_run, run, ignore=outputs)
+    fake = tmp_path / "povray"
+    fake.write_text('#!/bin/sh\necho "Parse Error: no scene" >&2\nexit 1\n')
+    fake.chmod(0o755)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SNOWSLIDE_POVRAY", str(fake))
+        assert main(["render", str(run), "--quiet", "--workers", "1"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert "POV-Ray failed" in err and "Parse Error: no scene" in err
+    assert not (run / "snow.mp4").exists()
+
+
+def test_timeline_plot_to_a_chosen_path(synthetic_run, tmp_path):
+    from snowslide.plots import timeline_plot
+
+    path = timeline_plot(synthetic_run, tmp_path / "t.png")
+    assert path == tmp_path / "t.png" and path.stat().st_size > 10_000

@@ -62,7 +62,7 @@ def _size(text: str) -> int:
 
 def cmd_render(args: argparse.Namespace) -> int:
     from snowslide.render.pipeline import SMOOTH, RenderError, render_run
-    from snowslide.render.povray import PovrayMissing
+    from snowslide.render.povray import PovrayFailed, PovrayMissing
 
     try:
         with _Bar(enabled=not args.quiet) as bar:
@@ -80,7 +80,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     except (RenderError, PovrayMissing) as exc:
         print(f"snowslide render: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except RuntimeError as exc:  # POV-Ray itself failed
+    except PovrayFailed as exc:
         print(f"snowslide render: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
     if not args.quiet:
@@ -96,13 +96,20 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 class _Bar:
-    """A rich progress bar over frames (nothing when disabled)."""
+    """A rich progress bar over frames, started by the first update (so errors
+    found before any frame print nothing else); nothing when disabled."""
 
     def __init__(self, enabled: bool) -> None:
         self.enabled, self.progress, self.task = enabled, None, None
 
     def __enter__(self) -> _Bar:
-        if self.enabled:
+        return self
+
+    def update(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self.progress is None:
+            from rich.console import Console
             from rich.progress import (
                 BarColumn,
                 MofNCompleteColumn,
@@ -118,15 +125,12 @@ class _Bar:
                 MofNCompleteColumn(),
                 TimeElapsedColumn(),
                 TimeRemainingColumn(),
+                console=Console(stderr=True),
                 transient=True,
             )
             self.progress.start()
-            self.task = self.progress.add_task("render", total=None)
-        return self
-
-    def update(self, done: int, total: int) -> None:
-        if self.progress is not None:
-            self.progress.update(self.task, completed=done, total=total)
+            self.task = self.progress.add_task("render", total=total)
+        self.progress.update(self.task, completed=done, total=total)
 
     def __exit__(self, *exc) -> None:
         if self.progress is not None:

@@ -24,7 +24,7 @@ from snowslide.scene.roof import RoofGeometry, build_roof
 RENDER_DIR = "render"
 VIDEO = "snow.mp4"
 CONTACT_SHEET = "contact_sheet.png"
-SMOOTH = 2  # Taubin iterations for rendered meshes
+SMOOTH = 4  # Taubin iterations for rendered meshes
 
 
 class RenderError(RuntimeError):
@@ -178,10 +178,15 @@ def render_run(
         ctx = get_context("spawn")  # no fork of a threaded parent (progress bars)
         with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
             futures = {pool.submit(render_job, job): job for job in jobs}
-            for fut in as_completed(futures):
-                done[futures[fut].png] = fut.result()
-                if progress:
-                    progress(len(done), len(jobs))
+            try:
+                for fut in as_completed(futures):
+                    done[futures[fut].png] = fut.result()
+                    if progress:
+                        progress(len(done), len(jobs))
+            except BaseException:
+                for fut in futures:  # fail fast: drop the frames not started
+                    fut.cancel()
+                raise
     results = [done[job.png] for job in jobs]
     pngs, times = [r.png for r in results], [r.t for r in results]
     fps = 1.0 / (run.scenario.output.frame_interval * stride)

@@ -61,11 +61,10 @@ _MATERIALS = """\
 
 _SKY_AND_LIGHT = """\
 sky_sphere { pigment { gradient z
-  color_map { [0.0 rgb <0.80, 0.85, 0.92>] [0.12 rgb <0.62, 0.74, 0.9>]
-              [0.5 rgb <0.35, 0.52, 0.82>] [1.0 rgb <0.3, 0.45, 0.78>] } } }
-fog { distance 120 rgb <0.8, 0.85, 0.92> }
+  color_map { [0.0 rgb <0.78, 0.83, 0.9>] [0.06 rgb <0.56, 0.68, 0.88>]
+              [0.3 rgb <0.3, 0.47, 0.8>] [1.0 rgb <0.2, 0.36, 0.72>] } } }
 light_source { <SUN> rgb <1.0, 0.97, 0.9> * 1.25
-  area_light <0.9, 0, 0>, <0, 0.9, 0>, 3, 3 adaptive 1 jitter orient circular }
+  area_light <0.9, 0, 0>, <0, 0.9, 0>, 3, 3 adaptive 0 jitter orient circular }
 light_source { <FILL> rgb <0.5, 0.6, 0.75> * 0.55 shadowless }
 light_source { <BOUNCE> rgb <0.32, 0.3, 0.28> * 0.35 shadowless }
 """
@@ -73,6 +72,10 @@ light_source { <BOUNCE> rgb <0.32, 0.3, 0.28> * 0.35 shadowless }
 
 class PovrayMissing(RuntimeError):
     """No POV-Ray executable; the message says how to get one."""
+
+
+class PovrayFailed(RuntimeError):
+    """POV-Ray ran but made no image; the message ends with its last errors."""
 
 
 def find_povray() -> str:
@@ -178,8 +181,8 @@ def mesh2_text(mesh: Mesh, texture: str = "Snow") -> str:
         return ""
     v, n, f = mesh.vertices, mesh.normals, mesh.faces
     return (
-        f"mesh2 {{\n vertex_vectors {{ {len(v)},\n{_rows(v, '%.5f')}\n }}\n"
-        f" normal_vectors {{ {len(n)},\n{_rows(n, '%.4f')}\n }}\n"
+        f"mesh2 {{\n vertex_vectors {{ {len(v)},\n{_rows(v, '%.4f')}\n }}\n"
+        f" normal_vectors {{ {len(n)},\n{_rows(n, '%.3f')}\n }}\n"
         f" face_indices {{ {len(f)},\n{_rows(f, '%d')}\n }}\n"
         f" texture {{ {texture} }}\n}}\n"
     )
@@ -228,7 +231,7 @@ def render_pov(
         proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
         if proc.returncode != 0 or not tmp.exists():
             tail = " | ".join(proc.stderr.strip().splitlines()[-4:])
-            raise RuntimeError(f"POV-Ray failed on {png.name}: {tail}")
+            raise PovrayFailed(f"POV-Ray failed on {png.name}: {tail}")
         os.replace(tmp, png)
     finally:
         pov.unlink(missing_ok=True)

@@ -17,7 +17,7 @@ from snowslide.scene.roof import RoofGeometry
 from snowslide.surface import Mesh
 
 SUN = np.array([14.0, 18.0, 22.0]) / np.linalg.norm([14.0, 18.0, 22.0])
-SKY_TOP, SKY_LOW = (0.55, 0.68, 0.88), (0.82, 0.86, 0.92)
+SKY_TOP, SKY_LOW = (0.45, 0.6, 0.85), (0.8, 0.85, 0.91)
 SNOW, ROOF = (0.94, 0.96, 1.0), (0.2, 0.23, 0.27)
 WALL, GROUND = (0.5, 0.32, 0.2), (0.3, 0.29, 0.27)
 
