@@ -50,13 +50,26 @@ def open_run(run_dir: str | Path) -> RunFolder:
     try:
         scenario = Scenario.from_toml(toml).resolved()
     except ScenarioError as exc:
-        raise RenderError(f"{toml}: {exc}") from None
+        scenario = _roof_and_output(toml, exc)
     if not (path / "summary.json").is_file():
         raise RenderError(f"{path} has no summary.json: is the run finished?")
     frames = frame_paths(path)
     if not frames:
         raise RenderError(f"{path} has no frames/frame_NNNNN.npz to render")
     return RunFolder(path, scenario, build_roof(scenario.roof), frames)
+
+
+def _roof_and_output(toml: Path, error: ScenarioError) -> Scenario:
+    """A scenario from only the [roof] and [output] sections (all that rendering
+    needs), so a run written by another version of the schema still renders."""
+    import tomllib
+
+    try:
+        data = tomllib.loads(toml.read_text(encoding="utf-8"))
+        part = {k: data[k] for k in ("roof", "output") if k in data}
+        return Scenario.from_dict(part).resolved()
+    except (tomllib.TOMLDecodeError, ScenarioError, TypeError):
+        raise RenderError(f"{toml}: {error}") from None
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,11 @@ from snowslide.scene.roof import RoofGeometry
 from snowslide.surface import Mesh
 
 SUN = np.array([14.0, 18.0, 22.0]) / np.linalg.norm([14.0, 18.0, 22.0])
-SKY_TOP, SKY_LOW = (0.45, 0.6, 0.85), (0.8, 0.85, 0.91)
-SNOW, ROOF = (0.94, 0.96, 1.0), (0.2, 0.23, 0.27)
-WALL, GROUND = (0.5, 0.32, 0.2), (0.3, 0.29, 0.27)
+# linear colours, as in the POV-Ray scene; displayed through the sRGB gamma
+SKY_TOP, SKY_LOW = (0.3, 0.47, 0.8), (0.7, 0.78, 0.88)
+SNOW, ROOF = (0.94, 0.96, 1.0), (0.16, 0.19, 0.22)
+WALL, GROUND = (0.48, 0.31, 0.19), (0.28, 0.27, 0.25)
+GAMMA = 1.0 / 2.2
 
 
 def _roof_z(roof: RoofGeometry, x: float, y: float) -> float:
@@ -81,11 +83,13 @@ def render_preview(
     ax.set_ylim(height, 0)
     ax.axis("off")
     sky = np.linspace(0.0, 1.0, 64)[:, None, None]
-    gradient = (1 - sky) * np.array(SKY_TOP) + sky * np.array(SKY_LOW)
+    gradient = ((1 - sky) * np.array(SKY_TOP) + sky * np.array(SKY_LOW)) ** GAMMA
     ax.imshow(gradient, extent=(0, width, height, 0), aspect="auto", zorder=0)
     ground = _ground_polygon(camera, width, height)
     if ground is not None:
-        ax.fill(ground[:, 0], ground[:, 1], color=GROUND, zorder=1, lw=0)
+        ax.fill(
+            ground[:, 0], ground[:, 1], color=np.array(GROUND) ** GAMMA, zorder=1, lw=0
+        )
 
     polys = static_polygons(roof)
     quads = np.array([p for p, _ in polys])  # (Q, 4, 3)
@@ -111,7 +115,7 @@ def render_preview(
     order = order[depth[order] > 0.05]
     collection = PolyCollection(
         [shapes[i] for i in order],
-        facecolors=np.clip(base[order] * shade[order, None], 0.0, 1.0),
+        facecolors=np.clip(base[order] * shade[order, None], 0.0, 1.0) ** GAMMA,
         edgecolors="none",
         antialiaseds=False,
         zorder=2,
