@@ -15,7 +15,7 @@ from pathlib import Path
 
 from snowslide.config import Scenario, ScenarioError, parse_override
 
-EXIT_FAILED, EXIT_USAGE = 1, 2
+EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 1, 2, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,6 +46,18 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_resume(args: argparse.Namespace) -> int:
+    from snowslide.simulate import resume
+
+    summary = resume(args.dir, progress=not args.quiet)
+    if not args.quiet:
+        print(
+            f"resumed and finished: {summary['steps']} steps, "
+            f"{summary['sim_time']:.2f} s simulated -> {args.dir}"
+        )
+    return 0
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     from snowslide.report import print_info
 
@@ -55,6 +67,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "run": cmd_run,
     "info": cmd_info,
+    "resume": cmd_resume,
 }
 
 
@@ -86,6 +99,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quiet", action="store_true", help="no progress bar or summary line"
     )
+    p = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
+    p.add_argument("dir", help="run folder of the interrupted run")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p = sub.add_parser("info", help="summarise a run folder")
     p.add_argument("dir", help="run folder")
     for name in _EXTENSION_MODULES:
@@ -103,7 +119,7 @@ _EXTENSION_MODULES = (
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from snowslide.simulate import RunError
+    from snowslide.simulate import Interrupted, RunError
 
     args = build_parser().parse_args(argv)
     try:
@@ -111,12 +127,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f"snowslide: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except Interrupted as exc:
+        print(f"snowslide: {exc}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except RunError as exc:
         print(f"snowslide: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
         print("snowslide: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -179,7 +179,8 @@ class Bonds(_Section):
     shear_strength: float | Literal["jamieson"] = (
         "jamieson"  # [Pa] bond cohesion / area
     )
-    strength_scale: float = Field(0.35, gt=0.0, le=100.0)  # multiplies both strengths
+    tensile_scale: float = Field(0.35, gt=0.0, le=100.0)  # x tensile strength
+    shear_scale: float = Field(1.0, gt=0.0, le=100.0)  # x shear strength (cohesion)
     friction: float = Field(0.3, ge=0.0, le=10.0)  # lambda of Eq. (5)
 
     @model_validator(mode="after")

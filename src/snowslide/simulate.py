@@ -7,8 +7,11 @@ This is the only caller of :mod:`snowslide.kernels`. A run folder holds
 
 from __future__ import annotations
 
+import logging
 import math
 import os
+import signal
+import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
@@ -18,7 +21,8 @@ from typing import Any
 import numpy as np
 
 from snowslide import analysis
-from snowslide.config import Scenario
+from snowslide.config import Scenario, ScenarioError
+from snowslide.io import checkpoint
 from snowslide.io.frames import write_atomic, write_frame, write_json
 from snowslide.physics.contact import restitution_damping_ratio
 from snowslide.scene import Scene, build_scene
@@ -150,10 +154,33 @@ class Engine:
     def t(self) -> float:
         return self.step * self.dt
 
+    def mutable_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays a step changes: with the scene, the whole state."""
+        return {k: self.arrays[k] for k in MUTABLE}
+
+    def restore(self, arrays: dict[str, np.ndarray], step: int, rebuilds: int) -> None:
+        """Put back a checkpoint's arrays (exact copies) and counters."""
+        for k in MUTABLE:
+            if k not in arrays:
+                raise RunError(f"checkpoint lacks {k!r}: written by another version?")
+            if k.startswith("nl_"):
+                self.arrays[k] = np.ascontiguousarray(arrays[k])
+            else:
+                if arrays[k].shape != self.arrays[k].shape:
+                    raise RunError(f"checkpoint's {k!r} does not fit this scenario")
+                self.arrays[k][...] = arrays[k]
+        self.step, self.rebuilds = step, rebuilds
+
     def kinetic_energy(self) -> float:
         a = self.arrays
         return analysis.kinetic_energy(a["mass"], a["v"], a["inertia"], a["omega"])
 
+
+# what a step changes (the rest follows from the scenario and its seed)
+MUTABLE = (
+    "x v omega roof_spring roof_stuck roof_face ground_spring x_ref shear intact "
+    "nl_ptr nl_j nl_bond nl_hist"
+).split()
 
 _ADVANCE_ARGS = (
     "x v omega radius mass inertia adhesion roof_spring roof_stuck roof_face "
@@ -214,8 +241,13 @@ def prepare_out(out: str | Path, force: bool) -> Path:
             f"--out {out}: cannot write there ({exc.strerror or exc})"
         ) from None
     if force:
-        for old in (out / "frames").glob("*.npz"):
-            old.unlink()
+        for old in [
+            *(out / "frames").glob("*.npz"),
+            out / "checkpoint.npz",
+            out / "summary.json",
+            out / "run.log",
+        ]:
+            old.unlink(missing_ok=True)
     return out
 
 
@@ -230,67 +262,227 @@ def run(
     wall0 = time.perf_counter()
     scenario = (scenario or Scenario()).resolved()
     out = prepare_out(out, force)
-    scene = build_scene(scenario)
-    sim = scenario.simulation
-    _set_threads(sim.threads)
-    auto_dt = stable_dt(scene, sim.dt_safety)
-    dt = auto_dt if sim.dt == "auto" else float(sim.dt)
-    steps_per_frame = max(1, round(scenario.output.frame_interval / dt))
-    n_frames = max(1, math.ceil(sim.duration / (steps_per_frame * dt) - 1e-9))
     write_atomic(
         out / "scenario.toml", lambda fh: fh.write(scenario.to_toml()), binary=False
     )
-    b = scene.bonds
+    job = _Job.start(scenario, out)
+    b = job.engine.scene.bonds
     write_atomic(
         out / "bonds.npz",
         lambda fh: np.savez(fh, bond_i=b.i, bond_j=b.j, rest_length=b.rest_length),
     )
-    engine = Engine.from_scene(scene, dt)
-    engine.advance(0)  # compile (or load from cache) outside the timed loop
-    e_budget = _energy_budget(scene)
-    summary: dict[str, Any] = {
-        "particles": scene.particles.n,
-        "bonds_initial": b.n,
-        "bonds_final": b.n,
-        "steps": 0,
-        "dt": dt,
-        "sim_time": 0.0,
-        "wall_time": 0.0,
-        "stepping_time": 0.0,
-        "fragments_final": 1,
-        "fraction_off_roof": 0.0,
-        "complete": False,
-        "frames": 0,
-        "timeline": [],
-    }
-    stepping = 0.0
-    with (
-        ThreadPoolExecutor(max_workers=1) as writer,
-        _progress(progress, n_frames) as bar,
-    ):
-        pending: list[Future] = []
-        frame = frame_arrays(engine)
-        pending.append(writer.submit(write_frame, out, 0, frame))
-        summary["timeline"].append(timeline_entry(frame, engine.kinetic_energy()))
-        for index in range(1, n_frames + 1):
-            t0 = time.perf_counter()
-            status = engine.advance(steps_per_frame)
-            stepping += time.perf_counter() - t0
-            ke = engine.kinetic_energy()
-            if status != 0 or not math.isfinite(ke) or ke > e_budget:
-                _drain(pending)
-                _finish(summary, engine, frame, stepping, wall0, out, complete=False)
-                raise RunError(
-                    _instability_message(engine, auto_dt, status, ke, e_budget)
-                )
+    return job.loop(first_frame=0, wall0=wall0, progress=progress)
+
+
+def resume(out: str | Path, *, progress: bool = False) -> dict[str, Any]:
+    """Continue an interrupted run from its last checkpoint (bit for bit)."""
+    wall0 = time.perf_counter()
+    out = Path(out)
+    try:
+        scenario = Scenario.from_toml(out / "scenario.toml").resolved()
+    except ScenarioError as exc:
+        raise RunError(f"{out}: not a resumable run folder ({exc})") from None
+    state = checkpoint.load(out)
+    if state is None:
+        raise RunError(
+            f"{out}: no checkpoint to resume from (the run was stopped before its "
+            f"first checkpoint); start it again with snowslide run"
+        )
+    arrays, meta = state
+    job = _Job.start(scenario, out)
+    job.engine.restore(arrays, meta["step"], meta["rebuilds"])
+    job.summary = meta["summary"]
+    job.stepping = meta["summary"]["stepping_time"]
+    job.log.info("resumed at frame %d, t = %.4f s", meta["frame"], job.engine.t)
+    return job.loop(first_frame=meta["frame"] + 1, wall0=wall0, progress=progress)
+
+
+class Interrupted(RunError):
+    """The run was stopped by SIGINT/SIGTERM after saving a checkpoint."""
+
+
+@dataclass
+class _Job:
+    """One run's loop state: engine, frame counts, summary, log."""
+
+    engine: Engine
+    out: Path
+    steps_per_frame: int
+    n_frames: int
+    auto_dt: float
+    checkpoint_every: int
+    summary: dict[str, Any]
+    log: logging.Logger
+    stepping: float = 0.0
+
+    @classmethod
+    def start(cls, scenario: Scenario, out: Path) -> _Job:
+        scene = build_scene(scenario)
+        sim = scenario.simulation
+        _set_threads(sim.threads)
+        auto_dt = stable_dt(scene, sim.dt_safety)
+        dt = auto_dt if sim.dt == "auto" else float(sim.dt)
+        steps_per_frame = max(1, round(scenario.output.frame_interval / dt))
+        n_frames = max(1, math.ceil(sim.duration / (steps_per_frame * dt) - 1e-9))
+        engine = Engine.from_scene(scene, dt)
+        engine.advance(0)  # compile (or load from cache) outside the timed loop
+        summary: dict[str, Any] = {
+            "particles": scene.particles.n,
+            "bonds_initial": scene.bonds.n,
+            "bonds_final": scene.bonds.n,
+            "steps": 0,
+            "dt": dt,
+            "sim_time": 0.0,
+            "wall_time": 0.0,
+            "stepping_time": 0.0,
+            "fragments_final": 1,
+            "fraction_off_roof": 0.0,
+            "complete": False,
+            "frames": 0,
+            "frames_planned": n_frames + 1,
+            "timeline": [],
+        }
+        log = _run_log(out)
+        log.info(
+            "%d particles, %d bonds, dt = %.4g s (%s), %d frames of %d steps",
+            scene.particles.n,
+            scene.bonds.n,
+            dt,
+            sim.dt,
+            n_frames + 1,
+            steps_per_frame,
+        )
+        return cls(
+            engine,
+            out,
+            steps_per_frame,
+            n_frames,
+            auto_dt,
+            sim.checkpoint_every,
+            summary,
+            log,
+        )
+
+    def loop(self, first_frame: int, wall0: float, progress: bool) -> dict[str, Any]:
+        engine, out = self.engine, self.out
+        budget = _energy_budget(engine.scene)
+        stop = _StopSignals()
+        timeline = self.summary["timeline"]
+        with (
+            ThreadPoolExecutor(max_workers=1) as writer,
+            _progress(progress, self.n_frames) as bar,
+            stop,
+        ):
+            pending: list[Future] = []
             frame = frame_arrays(engine)
-            pending.append(writer.submit(write_frame, out, index, frame))
-            summary["timeline"].append(timeline_entry(frame, ke))
-            bar(index)
-            pending = _drain(pending, keep=2)
-        _drain(pending)
-    _finish(summary, engine, frame, stepping, wall0, out, complete=True)
-    return summary
+            if first_frame == 0:
+                pending.append(writer.submit(write_frame, out, 0, frame))
+                timeline.append(timeline_entry(frame, engine.kinetic_energy()))
+                first_frame = 1
+            bar(first_frame - 1)
+            for index in range(first_frame, self.n_frames + 1):
+                t0 = time.perf_counter()
+                status = engine.advance(self.steps_per_frame)
+                self.stepping += time.perf_counter() - t0
+                ke = engine.kinetic_energy()
+                if status != 0 or not math.isfinite(ke) or ke > budget:
+                    _drain(pending)
+                    self.finish(frame, wall0, complete=False)
+                    msg = _instability_message(engine, self.auto_dt, status, ke, budget)
+                    self.log.error(msg)
+                    raise RunError(msg)
+                frame = frame_arrays(engine)
+                pending.append(writer.submit(write_frame, out, index, frame))
+                timeline.append(timeline_entry(frame, ke))
+                bar(index)
+                pending = _drain(pending, keep=2)
+                last = index == self.n_frames
+                due = self.checkpoint_every and index % self.checkpoint_every == 0
+                if stop.requested or (due and not last):
+                    _drain(pending)
+                    self.save_checkpoint(index, frame, wall0)
+                if stop.requested:
+                    msg = (
+                        f"interrupted (signal {stop.requested}) at "
+                        f"t = {engine.t:.3f} s, "
+                        f"frame {index} of {self.n_frames}; checkpoint saved. "
+                        f"Continue with: snowslide resume {out}"
+                    )
+                    self.log.warning(msg)
+                    raise Interrupted(msg)
+            _drain(pending)
+        self.finish(frame, wall0, complete=True)
+        checkpoint.remove(out)
+        self.log.info("finished: %s", _one_line(self.summary))
+        return self.summary
+
+    def save_checkpoint(self, index: int, frame, wall0: float) -> None:
+        self.finish(frame, wall0, complete=False)
+        checkpoint.save(
+            self.out,
+            self.engine.mutable_arrays(),
+            {
+                "frame": index,
+                "step": self.engine.step,
+                "rebuilds": self.engine.rebuilds,
+                "summary": self.summary,
+            },
+        )
+        self.log.info("checkpoint at frame %d (t = %.4f s)", index, self.engine.t)
+
+    def finish(self, frame, wall0: float, complete: bool) -> None:
+        _finish(
+            self.summary, self.engine, frame, self.stepping, wall0, self.out, complete
+        )
+
+
+def _one_line(summary: dict[str, Any]) -> str:
+    keys = (
+        "steps",
+        "sim_time",
+        "stepping_time",
+        "fraction_off_roof",
+        "fragments_final",
+        "blocks_final",
+    )
+    return ", ".join(f"{k} = {summary.get(k)}" for k in keys)
+
+
+def _run_log(out: Path) -> logging.Logger:
+    """A logger writing to ``DIR/run.log`` (appending: a resumed run adds to it)."""
+    log = logging.getLogger(f"snowslide.run.{out.resolve()}")
+    log.setLevel(logging.INFO)
+    log.propagate = False
+    for h in list(log.handlers):
+        log.removeHandler(h)
+        h.close()
+    handler = logging.FileHandler(out / "run.log", encoding="utf-8")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+    log.addHandler(handler)
+    return log
+
+
+class _StopSignals:
+    """Turns SIGINT/SIGTERM into a flag the loop checks after each frame."""
+
+    def __init__(self) -> None:
+        self.requested = 0
+        self._old: dict[int, Any] = {}
+
+    def _handle(self, signum, _frame) -> None:
+        if self.requested:  # a second Ctrl-C: stop now (frames are atomic)
+            raise KeyboardInterrupt
+        self.requested = signum
+
+    def __enter__(self) -> _StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
 
 
 def _finish(summary, engine, frame, stepping, wall0, out, complete) -> None:

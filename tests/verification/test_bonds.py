@@ -70,7 +70,7 @@ def test_bond_breaks_in_shear_exactly_when_eq5_is_violated():
     sc = undamped(
         **{
             "bonds.shear_strength": cohesion_stress,
-            "bonds.strength_scale": 1.0,
+            "bonds.shear_scale": 1.0,
             "bonds.elastic_limit": 1.0,
         }
     )

@@ -16,7 +16,7 @@ def block_engine(v=None, omega=None, dt=2e-5, gravity=True):
         {
             "bonds.damping_ratio": 0.0,
             "bonds.elastic_limit": 1.0,
-            "bonds.strength_scale": 100.0,
+            "bonds.shear_scale": 100.0,
             "bonds.extension": 1.5,
         }
     )

@@ -29,6 +29,8 @@ FRAME_KEYS = (
     "on_roof",
 )
 FRAME_DIR = "frames"
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 
 
 def write_atomic(
@@ -45,6 +47,7 @@ def write_atomic(
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -150,7 +150,7 @@ def build_bonds(
     """Bonds of Eq. (4) with stiffness (6), damping and strengths (DESIGN §3, §3a).
 
     A bond's breaking force is the measured strength at the pair's mean density
-    times the bond's cross-section (2 r)^2, scaled by ``strength_scale`` and by
+    times the bond's cross-section (2 r)^2, scaled by ``tensile_scale`` / ``shear_scale`` and by
     k_ij / k: wetter or mismatched pairs, whose spring (6) is weaker, also break
     sooner (the paper's rules A and B). The elastic limit is the tensile
     breaking force over k_ij L0, unless ``bonds.elastic_limit`` fixes it.
@@ -192,8 +192,8 @@ def build_bonds(
         if b.shear_strength == "jamieson"
         else np.full(nb, float(b.shear_strength))
     )
-    f_tension = b.strength_scale * sigma_t * area * weaken
-    cohesion = b.strength_scale * tau * area * weaken
+    f_tension = b.tensile_scale * sigma_t * area * weaken
+    cohesion = b.shear_scale * tau * area * weaken
     if b.elastic_limit == "auto":
         limit = f_tension / (k_n * d)
     else:
