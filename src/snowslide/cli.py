@@ -115,6 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTENSION_MODULES = (
     "snowslide.render.cli",  # render
     "snowslide.io.cli",  # export, plot
+    "snowslide.bench",  # bench
 )
 
 

@@ -1,0 +1,323 @@
+"""The step of ``snowslide.kernels.step.advance`` in plain vectorised numpy.
+
+A reference for the benchmark (how much the compiled kernels buy) and a second,
+independent reading of the kernels' laws: bonds (Eqs. 2, 3, 5 with the shear
+spring turned into the new tangent plane), unbonded contacts from the same full
+Verlet rows, roof and ground contacts with their Coulomb-capped springs,
+gravity, symplectic Euler, and the Verlet rebuild at half the skin (here with
+scipy's cKDTree). Forces are scattered with ``np.add.at``.
+
+It works on copies of an engine's arrays (``NumpyStep.from_engine``) and follows
+the same trajectory as the kernels to rounding (tests/unit/test_numpy_baseline.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from snowslide.kernels import step as ks
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=1,
+    )
+
+
+def _norm(a: np.ndarray) -> np.ndarray:
+    return np.sqrt(_dot(a, a))
+
+
+def _contact_velocity(v, omega, i, j, n, r_i, r_j):
+    """Velocity of j's contact point relative to i's (contact at r_i along n)."""
+    ci = _cross(omega[i], n)
+    cj = _cross(omega[j], n)
+    return v[j] - v[i] - r_j[:, None] * cj - r_i[:, None] * ci
+
+
+def capped_spring(u, w, dt, k_t, eta_t, cap):
+    """Coulomb-capped tangential spring-dashpot, one step, on (M, 3) rows.
+
+    u, w  : (M, 3) spring [m] (in the tangent plane) and relative velocity [m/s]
+    k_t   : float spring [N/m]; eta_t, cap : (M,) dashpot [N s/m], cap [N]
+    Returns (force, new spring, slipped) like ``physics.friction.capped_spring``.
+    """
+    u = u + w * dt
+    f = k_t * u + eta_t[:, None] * w
+    mag = _norm(f)
+    slipped = mag > cap
+    f[slipped] *= (cap[slipped] / mag[slipped])[:, None]
+    u[slipped] = f[slipped] / k_t
+    return f, u, slipped
+
+
+class NumpyStep:
+    """State and laws of one engine, stepped with numpy only."""
+
+    def __init__(self, arrays: dict[str, np.ndarray], params: np.ndarray) -> None:
+        self.a = {k: np.array(v, copy=True) for k, v in arrays.items()}
+        self.p = np.array(params, copy=True)
+        self.rebuilds = 0
+        self._rows()
+
+    @classmethod
+    def from_engine(cls, engine) -> NumpyStep:
+        return cls(engine.arrays, engine.params)
+
+    def _rows(self) -> None:
+        ptr = self.a["nl_ptr"]
+        self.nl_i = np.repeat(np.arange(len(ptr) - 1), np.diff(ptr))
+
+    # -- the step ----------------------------------------------------------
+    def advance(self, n_steps: int) -> int:
+        """``n_steps`` steps; returns the kernel's status code (0: fine)."""
+        skin = self.p[ks.P_SKIN]
+        for _ in range(n_steps):
+            force, torque = self.forces()
+            if self.integrate(force, torque) > 0:
+                return ks.STATUS_NONFINITE
+            if self.a["disp2"].max() > 0.25 * skin * skin:
+                self.rebuild()
+        return ks.STATUS_OK
+
+    def forces(self) -> tuple[np.ndarray, np.ndarray]:
+        a = self.a
+        n = len(a["x"])
+        force = np.zeros((n, 3))
+        torque = np.zeros((n, 3))
+        force[:, 2] = a["mass"] * self.p[ks.P_GZ]
+        self.bonds(force, torque)
+        self.contacts(force, torque)
+        self.roof(force)
+        self.ground(force)
+        return force, torque
+
+    def bonds(self, force: np.ndarray, torque: np.ndarray) -> None:
+        """Eqs. (2), (3), (5) on every intact bond; scatter onto both ends."""
+        a, dt = self.a, self.p[ks.P_DT]
+        x, v, omega, radius = a["x"], a["v"], a["omega"], a["radius"]
+        b = np.flatnonzero(a["intact"])
+        i, j = a["bond_i"][b], a["bond_j"][b]
+        dv = x[j] - x[i]
+        d = _norm(dv)
+        n = dv / d[:, None]
+        r_i = d * radius[i] / (radius[i] + radius[j])
+        r_j = d - r_i
+        w = _contact_velocity(v, omega, i, j, n, r_i, r_j)
+        wn = _dot(w, n)
+        w = w - wn[:, None] * n
+        # the stored shear spring, turned into the new tangent plane at its length
+        u = a["shear"][b]
+        un = _dot(u, n)
+        old = _norm(u)
+        u = u - un[:, None] * n
+        new = _norm(u)
+        turn = new > 0.0
+        u[turn] *= (old[turn] / new[turn])[:, None]
+        u = u + w * dt
+        rest = a["rest_length"][b]
+        stretch = d - rest
+        fn = a["k_n"][b] * stretch + a["eta_n"][b] * wn
+        fs = a["k_s"][b][:, None] * u + a["eta_s"][b][:, None] * w
+        compressive = np.where(fn < 0.0, -fn, 0.0)
+        broken = (stretch > a["limit"][b] * rest) | (
+            _norm(fs) > a["cohesion"][b] + self.p[ks.P_LAMBDA] * compressive
+        )
+        a["intact"][b[broken]] = False
+        a["shear"][b[broken]] = 0.0
+        keep = ~broken
+        a["shear"][b[keep]] = u[keep]
+        i, j, n, fs = i[keep], j[keep], n[keep], fs[keep]
+        f = fn[keep][:, None] * n + fs
+        t = _cross(n, fs)
+        np.add.at(force, i, f)
+        np.add.at(force, j, -f)
+        np.add.at(torque, i, r_i[keep][:, None] * t)
+        np.add.at(torque, j, r_j[keep][:, None] * t)
+
+    def contacts(self, force: np.ndarray, torque: np.ndarray) -> None:
+        """Unbonded spring-dashpot contacts with capped friction, per Verlet slot."""
+        a, p, dt = self.a, self.p, self.p[ks.P_DT]
+        x, v, omega, radius, mass = a["x"], a["v"], a["omega"], a["radius"], a["mass"]
+        hist, nl_bond = a["nl_hist"], a["nl_bond"]
+        i, j = self.nl_i, a["nl_j"]
+        dv = x[j] - x[i]
+        d = _norm(dv)
+        overlap = radius[i] + radius[j] - d
+        bonded = (nl_bond >= 0) & a["intact"][np.maximum(nl_bond, 0)]
+        live = ~bonded & (overlap > 0.0) & (d != 0.0)
+        hist[~live] = 0.0
+        s = np.flatnonzero(live)
+        if len(s) == 0:
+            return
+        i, j, d, overlap = i[s], j[s], d[s], overlap[s]
+        n = dv[s] / d[:, None]
+        k, zeta = p[ks.P_CK], p[ks.P_CZETA]
+        m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+        eta = 2.0 * zeta * np.sqrt(m_eff * k)
+        r_i, r_j = radius[i] - 0.5 * overlap, radius[j] - 0.5 * overlap
+        w = _contact_velocity(v, omega, i, j, n, r_i, r_j)
+        wn = _dot(w, n)
+        fn = np.maximum(k * overlap + eta * -wn, 0.0)
+        u = hist[s]
+        un = _dot(u, n)
+        kt = p[ks.P_CKT] * k
+        ft, u, _ = capped_spring(
+            u - un[:, None] * n,
+            w - wn[:, None] * n,
+            dt,
+            kt,
+            2.0 * zeta * np.sqrt(m_eff * kt),
+            p[ks.P_CMU] * fn,
+        )
+        hist[s] = u
+        np.add.at(force, i, -fn[:, None] * n + ft)
+        np.add.at(torque, i, r_i[:, None] * _cross(n, ft))
+
+    def roof(self, force: np.ndarray) -> None:
+        """Penalty normal force and stick-slip friction of the face under each one."""
+        a, p, dt = self.a, self.p, self.p[ks.P_DT]
+        x, v, r, mass = a["x"], a["v"], a["radius"], a["mass"]
+        spring, stuck, face_of = a["roof_spring"], a["roof_stuck"], a["roof_face"]
+        face = np.full(len(x), -1, dtype=np.int32)
+        height = np.zeros(len(x))
+        for fc in range(len(a["origin"])):
+            rel = x - a["origin"][fc]
+            along = rel @ a["across"][fc]
+            up = rel @ a["up"][fc]
+            h = rel @ a["normal"][fc]
+            over = (0.0 <= along) & (along <= a["width"][fc])
+            over &= (0.0 <= up) & (up <= a["length"][fc]) & (-r < h) & (h < r)
+            better = over & ((face < 0) | (h < height))
+            face[better], height[better] = fc, h[better]
+        spring[(face < 0) | (face != face_of)] = 0.0
+        face_of[:] = face
+        s = np.flatnonzero(face >= 0)
+        if len(s) == 0:
+            return
+        nrm = a["normal"][face[s]]
+        vs, m = v[s], mass[s]
+        vn = _dot(vs, nrm)
+        k = p[ks.P_RK]
+        eta = 2.0 * p[ks.P_RZETA] * np.sqrt(m * k)
+        fn = np.maximum(k * (r[s] - height[s]) + eta * -vn, 0.0)
+        u = spring[s]
+        un = _dot(u, nrm)
+        kt = p[ks.P_RKT] * k
+        cap = np.where(
+            stuck[s] != 0, p[ks.P_MUS] * fn + a["adhesion"][s], p[ks.P_MUK] * fn
+        )
+        ft, u, slipped = capped_spring(
+            u - un[:, None] * nrm,
+            -(vs - vn[:, None] * nrm),
+            dt,
+            kt,
+            2.0 * np.sqrt(m * kt),
+            cap,
+        )
+        spring[s] = u
+        stuck[s[slipped]] = 0
+        np.add.at(force, s, fn[:, None] * nrm + ft)
+
+    def ground(self, force: np.ndarray) -> None:
+        """The plane z = 0: unclamped spring-dashpot and a capped spring in x, y."""
+        a, p, dt = self.a, self.p, self.p[ks.P_DT]
+        x, v, r, mass, spring = (
+            a["x"],
+            a["v"],
+            a["radius"],
+            a["mass"],
+            a["ground_spring"],
+        )
+        below = x[:, 2] < r
+        spring[~below] = 0.0
+        s = np.flatnonzero(below)
+        if len(s) == 0:
+            return
+        k, m = p[ks.P_GK], mass[s]
+        eta = 2.0 * p[ks.P_GZETA] * np.sqrt(m * k)
+        fn = k * (r[s] - x[s, 2]) - eta * v[s, 2]
+        kt = 0.5 * k
+        u = spring[s].copy()
+        u[:, 2] = 0.0
+        w = -v[s]
+        w[:, 2] = 0.0
+        ft, u, _ = capped_spring(
+            u, w, dt, kt, 2.0 * np.sqrt(m * kt), p[ks.P_GMU] * np.maximum(fn, 0.0)
+        )
+        spring[s, :2] = u[:, :2]
+        ft[:, 2] = fn
+        np.add.at(force, s, ft)
+
+    def integrate(self, force: np.ndarray, torque: np.ndarray) -> int:
+        """Symplectic Euler; returns the count of non-finite particles."""
+        a, dt = self.a, self.p[ks.P_DT]
+        a["force"][...] = force
+        a["torque"][...] = torque
+        a["v"] += force / a["mass"][:, None] * dt
+        a["x"] += a["v"] * dt
+        a["omega"] += torque / a["inertia"][:, None] * dt
+        e = a["x"] - a["x_ref"]
+        a["disp2"][...] = _dot(e, e)
+        ok = np.isfinite(a["disp2"]) & np.isfinite(a["v"].sum(axis=1))
+        return int((~ok).sum())
+
+    def rebuild(self) -> None:
+        """Full Verlet rows of pairs within r_i + r_j + skin, sorted by neighbour;
+        tangential springs of persisting pairs carried over."""
+        a = self.a
+        x, radius, skin = a["x"], a["radius"], self.p[ks.P_SKIN]
+        n = len(x)
+        pairs = (
+            cKDTree(x)
+            .query_pairs(2.0 * radius.max() + skin, output_type="ndarray")
+            .astype(np.int64)
+        )
+        pi, pj = pairs[:, 0], pairs[:, 1]
+        reach = radius[pi] + radius[pj] + skin
+        dv = x[pj] - x[pi]
+        near = _dot(dv, dv) < reach * reach
+        rows = np.concatenate([pi[near], pj[near]])
+        cols = np.concatenate([pj[near], pi[near]])
+        order = np.lexsort((cols, rows))
+        rows, cols = rows[order], cols[order]
+        ptr = np.zeros(n + 1, dtype=np.int64)
+        np.add.at(ptr, rows + 1, 1)
+        ptr = np.cumsum(ptr)
+        # bond of each pair: the incidence list keyed by (particle, other)
+        inc_rows = np.repeat(np.arange(n), np.diff(a["inc_ptr"]))
+        bond = _lookup(
+            inc_rows * n + a["inc_other"], a["inc_bond"], rows * n + cols, -1
+        )
+        old_keys = self.nl_i * n + a["nl_j"]
+        slot = _lookup(old_keys, np.arange(len(old_keys)), rows * n + cols, -1)
+        hist = np.zeros((len(rows), 3))
+        hist[slot >= 0] = a["nl_hist"][slot[slot >= 0]]
+        a["nl_ptr"], a["nl_j"] = ptr, cols.astype(np.int32)
+        a["nl_bond"], a["nl_hist"] = bond.astype(np.int32), hist
+        a["x_ref"][...] = x
+        self.rebuilds += 1
+        self._rows()
+
+
+def _lookup(keys, values, queries, missing):
+    """values[k] for each query equal to keys[k] (keys unique), else ``missing``."""
+    out = np.full(len(queries), missing, dtype=np.int64)
+    if len(keys) == 0:
+        return out
+    order = np.argsort(keys, kind="stable")
+    sk = keys[order]
+    pos = np.minimum(np.searchsorted(sk, queries), len(sk) - 1)
+    hit = sk[pos] == queries
+    out[hit] = values[order[pos[hit]]]
+    return out
