@@ -134,6 +134,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="simulated time of the default-scene run (default 1; --quick 0.1)",
     )
     p.add_argument(
+        "--sizes-only",
+        action="store_true",
+        help="only the slab sizes: no cold JIT, start-up or default-scene runs",
+    )
+    p.add_argument(
         "--json",
         default="bench.json",
         metavar="PATH",
@@ -360,6 +365,9 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
     t2 = time.perf_counter()
     n = scene.particles.n
     arrays_bytes = sum(a.nbytes for a in engine.arrays.values())
+    by_array = sorted(
+        ((k, a.nbytes / n) for k, a in engine.arrays.items()), key=lambda kv: -kv[1]
+    )
     usable = [t for t in threads if _set_threads(t)]
     if not usable:
         raise BenchError(f"none of --threads {threads} <= NUMBA_NUM_THREADS")
@@ -378,9 +386,10 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
         for t in usable:  # interleaved, so slow spells of the machine hit all
             _set_threads(t)
             _restore(engine, snap, step0, reb0)
-            start = time.perf_counter()
+            cpu0, start = time.process_time(), time.perf_counter()
             status = engine.advance(steps)
             seconds = time.perf_counter() - start
+            cpu = time.process_time() - cpu0
             if status != 0:
                 raise BenchError(f"N = {n}: the slab went unstable (status {status})")
             best = runs.get(str(t))
@@ -389,6 +398,9 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
                     "seconds": seconds,
                     "particle_steps_per_s": n * steps / seconds,
                     "rebuilds": engine.rebuilds - reb0,
+                    "cpu_seconds": cpu,
+                    "cores_used": cpu / seconds,  # < threads: the machine was busy
+                    "particle_steps_per_cpu_s": n * steps / cpu if cpu > 0 else None,
                 }
             finals.setdefault(t, engine.arrays["x"].copy())
     first = finals[usable[0]]
@@ -408,6 +420,7 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
         "threading_layer": numba.threading_layer(),
         "memory": {
             "arrays_bytes_per_particle": arrays_bytes / n,
+            "arrays_bytes_per_particle_by_array": dict(by_array),
             "peak_rss_bytes_per_particle": (peak1 - peak0) / n,
             "rss_growth_bytes_per_particle": (
                 (rss1 - rss0) / n if rss0 is not None and rss1 is not None else None
@@ -416,42 +429,51 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
     }
     if spec.get("breakdown"):
         _restore(engine, snap, step0, reb0)
-        out["breakdown"] = breakdown(
-            engine, usable, spec["breakdown_reps"], runs, steps
-        )
+        out["breakdown"] = breakdown(engine, usable, spec["breakdown_reps"])
     if spec.get("baseline") and BASELINE.exists():
         _restore(engine, snap, step0, reb0)
         out["numpy"] = measure_baseline(engine, spec["baseline_steps"], runs)
     return out
 
 
-def breakdown(engine, threads, reps: int, runs, steps: int) -> dict[str, Any]:
-    """Seconds per call of each kernel pass, called alone from Python, per thread
-    count; ``rest`` is what one ``advance`` step spends outside the three
-    per-step passes (the serial displacement check, amortised rebuilds)."""
+def breakdown(engine, threads, reps: int, rounds: int = 3) -> dict[str, Any]:
+    """Seconds per call of each kernel pass called alone from Python, and of one
+    ``advance`` step, per thread count: the best of ``rounds`` rounds of ``reps``
+    calls each, the passes and ``advance`` interleaved so that a busy spell of
+    the machine does not land on one of them. ``rest`` is what an ``advance``
+    step spends outside the three per-step passes (the serial displacement
+    check, rebuilds if any)."""
     n = engine.scene.particles.n
-    out: dict[str, Any] = {"n": n, "reps": reps}
+    out: dict[str, Any] = {"n": n, "reps": reps, "rounds": rounds}
     for t in threads:
         _set_threads(t)
         row: dict[str, Any] = {}
+        calls: dict[str, Callable[[], Any]] = {}
         for name, fn in _passes().items():
             try:
                 args = _kernel_args(fn, engine)
                 fn(*args)
-                start = time.perf_counter()
-                for _ in range(reps):
-                    fn(*args)
-                row[name] = (time.perf_counter() - start) / reps
+                calls[name] = lambda fn=fn, args=args: fn(*args)
             except Exception as exc:  # a changed kernel signature: say so, go on
                 row[name] = None
                 row[f"{name}_error"] = f"{type(exc).__name__}: {exc}"
-        run = runs[str(t)]
-        per_step = run["seconds"] / steps
+        reb0 = engine.rebuilds
+        for _ in range(rounds):
+            for name, call in calls.items():
+                start = time.perf_counter()
+                for _ in range(reps):
+                    call()
+                per_call = (time.perf_counter() - start) / reps
+                row[name] = min(row.get(name) or math.inf, per_call)
+            start = time.perf_counter()
+            engine.advance(reps)  # the steps in compiled code, one call
+            per_call = (time.perf_counter() - start) / reps
+            name = "advance_per_step"
+            row[name] = min(row.get(name) or math.inf, per_call)
         parts = [row.get(k) for k in ("bond_pass", "particle_pass", "integrate")]
-        row["advance_per_step"] = per_step
         if all(p is not None for p in parts):
-            rebuild = (row.get("build_neighbours") or 0.0) * run["rebuilds"] / steps
-            row["rest"] = per_step - sum(parts) - rebuild
+            row["rest"] = row["advance_per_step"] - sum(parts)
+        row["advance_rebuilds"] = engine.rebuilds - reb0
         out[str(t)] = row
     return out
 
@@ -606,14 +628,15 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
             f"(load {_load()})"
         )
         results["sizes"].append(_in_subprocess("size", spec))
-    _say("cold JIT compile (empty NUMBA_CACHE_DIR)")
-    with tempfile.TemporaryDirectory(prefix="snowslide-numba-") as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        results["jit_cold"] = _in_subprocess("startup", {}, env=env)
-    _say("cached start-up")
-    results["startup_cached"] = _in_subprocess("startup", {})
-    _say(f"default scene for {duration} s simulated")
-    results["default_scene"] = _in_subprocess("default", {"duration": duration})
+    if not args.sizes_only:
+        _say("cold JIT compile (empty NUMBA_CACHE_DIR)")
+        with tempfile.TemporaryDirectory(prefix="snowslide-numba-") as cache:
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+            results["jit_cold"] = _in_subprocess("startup", {}, env=env)
+        _say("cached start-up")
+        results["startup_cached"] = _in_subprocess("startup", {})
+        _say(f"default scene for {duration} s simulated")
+        results["default_scene"] = _in_subprocess("default", {"duration": duration})
     for entry in results["sizes"]:
         if "breakdown" in entry:
             results["breakdown"] = entry.pop("breakdown")
@@ -727,16 +750,17 @@ def evaluate_targets(r: dict[str, Any]) -> list[dict[str, Any]]:
         _target(
             "cached start-up [s]",
             2.0,
-            r["startup_cached"]["process_wall_s"],
+            r.get("startup_cached", {}).get("process_wall_s"),
             False,
             "process: import, tiny scene, advance(0)",
         ),
         _target(
             "default scene, x real time",
             1.0,
-            r["default_scene"]["realtime_factor"],
+            r.get("default_scene", {}).get("realtime_factor"),
             True,
-            f"sim_time / stepping_time, {r['default_scene']['sim_time']:.2f} s",
+            "sim_time / stepping_time"
+            + (f", {ds['sim_time']:.2f} s" if (ds := r.get("default_scene")) else ""),
         ),
     ]
 
@@ -783,6 +807,7 @@ def print_report(r: dict[str, Any]) -> None:
     for t in threads:
         table.add_column(f"p-steps/s {t}t", justify="right")
     table.add_column("2t/1t", justify="right")
+    table.add_column("cores used", justify="right")
     table.add_column("load", justify="right")
     for s in r["sizes"]:
         row = [
@@ -797,6 +822,12 @@ def print_report(r: dict[str, Any]) -> None:
             for t in threads
         ]
         row.append(f"{s['speedup']:.2f}" if s.get("speedup") else "-")
+        row.append(
+            "/".join(
+                f"{s['threads'].get(str(t), {}).get('cores_used', math.nan):.1f}"
+                for t in threads
+            )
+        )
         row.append(f"{s['load_avg'][0]:.2f}")
         table.add_row(*row)
     console.print(table)
@@ -827,7 +858,8 @@ def print_report(r: dict[str, Any]) -> None:
     if bd:
         t2 = Table(
             title=(
-                f"kernel passes alone, ms per call (mean of {bd['reps']}), "
+                f"kernel passes alone, ms per call (best of {bd['rounds']} x "
+                f"{bd['reps']}), "
                 f"N = {bd['n']:,}"
             )
         )
@@ -860,19 +892,8 @@ def print_report(r: dict[str, Any]) -> None:
                 )
             t2.add_row(*cells)
         console.print(t2)
-    jc, sc, ds = r["jit_cold"], r["startup_cached"], r["default_scene"]
-    console.print(
-        f"JIT compile, cold: {jc['jit_s']:.1f} s (process {jc['process_wall_s']:.1f} s)"
-        f"; start-up, cached: {sc['process_wall_s']:.2f} s (import "
-        f"{sc['import_s']:.2f}, scene {sc['scene_s']:.2f}, kernels "
-        f"{sc['jit_s']:.2f})"
-    )
-    console.print(
-        f"default scene: {ds['sim_time']:.2f} s simulated in "
-        f"{ds['stepping_time']:.2f} s stepping ({ds['steps']} steps of "
-        f"{ds['dt']:.3g} s, {ds['particles']} particles): "
-        f"{ds['realtime_factor']:.2f}x real time"
-    )
+    if "jit_cold" in r:
+        _print_startup(console, r)
     t3 = Table(title="targets (issue #5)")
     for col in ("target", "goal", "measured", "verdict", "note"):
         t3.add_column(col)
@@ -891,6 +912,22 @@ def print_report(r: dict[str, Any]) -> None:
         f"load average before {_fmt_load(meta['load_avg_before'])}, after "
         f"{_fmt_load(meta['load_avg_after'])} on {meta['cpu_count']} cores; "
         f"threading layer {r['sizes'][0]['threading_layer']}; commit {meta['commit']}"
+    )
+
+
+def _print_startup(console, r: dict[str, Any]) -> None:
+    jc, sc, ds = r["jit_cold"], r["startup_cached"], r["default_scene"]
+    console.print(
+        f"JIT compile, cold: {jc['jit_s']:.1f} s (process {jc['process_wall_s']:.1f} s)"
+        f"; start-up, cached: {sc['process_wall_s']:.2f} s (import "
+        f"{sc['import_s']:.2f}, scene {sc['scene_s']:.2f}, kernels "
+        f"{sc['jit_s']:.2f})"
+    )
+    console.print(
+        f"default scene: {ds['sim_time']:.2f} s simulated in "
+        f"{ds['stepping_time']:.2f} s stepping ({ds['steps']} steps of "
+        f"{ds['dt']:.3g} s, {ds['particles']} particles): "
+        f"{ds['realtime_factor']:.2f}x real time"
     )
 
 
