@@ -16,7 +16,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 import tomli_w
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    FiniteFloat,  # keys without an upper bound: inf would pass gt/ge
+    ValidationError,
+    model_validator,
+)
 
 SECTIONS = ("simulation", "roof", "snowpack", "bonds", "contact", "ground", "output")
 
@@ -45,7 +52,7 @@ class _Section(BaseModel):
 class Simulation(_Section):
     """[simulation]: time stepping and reproducibility."""
 
-    duration: float = Field(6.0, gt=0.0, le=3600.0)  # [s] physical time
+    duration: float = Field(3.0, gt=0.0, le=3600.0)  # [s] default: all off by ~2 s
     dt: float | Literal["auto"] = "auto"  # [s]
     dt_safety: float = Field(0.1, gt=0.0, le=0.5)  # fraction of sqrt(m/k)
     seed: int = Field(0, ge=0, lt=2**63)
@@ -73,7 +80,7 @@ class Roof(_Section):
     mu_static: float | Literal["auto"] = "auto"
     mu_kinetic: float | Literal["auto"] = "auto"
     adhesion: float | Literal["paper"] = "paper"  # [Pa] or Eq. (10)
-    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m] penalty normal spring
+    stiffness: FiniteFloat = Field(2.0e4, gt=0.0)  # [N/m] penalty normal spring
     damping_ratio: float = Field(0.7, ge=0.0, le=2.0)
     tangential_ratio: float = Field(
         0.5, gt=0.0, le=2.0
@@ -119,17 +126,21 @@ class Snowpack(_Section):
     radius: float = Field(0.03, gt=0.0, le=1.0)  # [m]
     lattice: Literal["hcp", "cubic"] = "hcp"
     jitter: float = Field(0.02, ge=0.0, le=0.2)  # fraction of the radius
-    eave_gap: float = -0.12  # [m] along the slope; < 0 overhangs the eave
-    density_min: float = Field(150.0, ge=30.0, le=917.0)  # [kg/m^3]
-    density_max: float = Field(500.0, ge=30.0, le=917.0)  # [kg/m^3]
-    density_width_weight: float = Field(1.0, ge=0.0)  # Fig. 1, across the eave
-    density_slope_weight: float = Field(1.0, ge=0.0)  # Fig. 1, eave vs ridge
-    density_depth_weight: float = Field(1.0, ge=0.0)  # Fig. 2, bottom vs top
-    density_noise: float = Field(0.5, ge=0.0)  # point 3: randomness
+    # [m] along the slope; < 0 overhangs the eave. Default: the pack caught as it
+    # reaches the eave while sliding, 0.4 m of it (about half) past the edge
+    eave_gap: float = -0.4
+    # [kg/m^3] Table I "fastened snow" (0.25-0.50 g/cm^3): settled roof snow late
+    # enough in a thaw to slide (DESIGN §6 suggests 150-500; see README)
+    density_min: float = Field(250.0, ge=30.0, le=917.0)
+    density_max: float = Field(450.0, ge=30.0, le=917.0)  # [kg/m^3]
+    density_width_weight: FiniteFloat = Field(1.0, ge=0.0)  # Fig. 1, across the eave
+    density_slope_weight: FiniteFloat = Field(1.0, ge=0.0)  # Fig. 1, eave vs ridge
+    density_depth_weight: FiniteFloat = Field(1.0, ge=0.0)  # Fig. 2, bottom vs top
+    density_noise: FiniteFloat = Field(0.2, ge=0.0)  # point 3: randomness
     moisture_min: float = Field(0.02, ge=0.0, le=1.0)  # [-] liquid water fraction
     moisture_max: float = Field(0.10, ge=0.0, le=1.0)
-    moisture_depth_weight: float = Field(1.0, ge=0.0)  # Fig. 3, interior wetter
-    moisture_noise: float = Field(0.3, ge=0.0)
+    moisture_depth_weight: FiniteFloat = Field(1.0, ge=0.0)  # Fig. 3, interior wetter
+    moisture_noise: FiniteFloat = Field(0.3, ge=0.0)
 
     @model_validator(mode="after")
     def _check(self) -> Snowpack:
@@ -170,7 +181,7 @@ class Bonds(_Section):
     """[bonds]: EDEM bonds (1)-(6) and their scission."""
 
     extension: float = Field(1.1, ge=1.0, le=2.0)  # c of Eq. (4)
-    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m] standard k of Eq. (6)
+    stiffness: FiniteFloat = Field(2.0e4, gt=0.0)  # [N/m] standard k of Eq. (6)
     shear_ratio: float = Field(0.5, gt=0.0, le=2.0)  # k_s / k_n
     damping_ratio: float = Field(0.3, ge=0.0, le=2.0)
     randomness: float = Field(0.15, ge=0.0, lt=1.0)  # +- fraction jitter on k
@@ -179,9 +190,12 @@ class Bonds(_Section):
     shear_strength: float | Literal["jamieson"] = (
         "jamieson"  # [Pa] bond cohesion / area
     )
-    tensile_scale: float = Field(0.35, gt=0.0, le=100.0)  # x tensile strength
-    shear_scale: float = Field(1.0, gt=0.0, le=100.0)  # x shear strength (cohesion)
-    friction: float = Field(0.3, ge=0.0, le=10.0)  # lambda of Eq. (5)
+    # Sigrist's data are for dry snow; roof snow slides wet (+2 C), and wet-snow
+    # bonds are several times weaker in tension: 0.15 x Sigrist, ~2.4 kPa at 300
+    tensile_scale: float = Field(0.15, gt=0.0, le=100.0)  # x tensile strength
+    # 1.5 x (A = 10 kPa) = A = 15 kPa, the upper end of Jamieson & Johnston's range
+    shear_scale: float = Field(1.5, gt=0.0, le=100.0)  # x shear strength (cohesion)
+    friction: float = Field(0.5, ge=0.0, le=10.0)  # lambda of Eq. (5), snow on snow
 
     @model_validator(mode="after")
     def _check(self) -> Bonds:
@@ -205,7 +219,7 @@ class Bonds(_Section):
 class Contact(_Section):
     """[contact]: unbonded particle-particle contact and the neighbour grid."""
 
-    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m]
+    stiffness: FiniteFloat = Field(2.0e4, gt=0.0)  # [N/m]
     restitution: float = Field(0.3, gt=0.0, le=1.0)
     friction: float = Field(0.5, ge=0.0, le=10.0)  # mu_pp
     tangential_ratio: float = Field(0.5, gt=0.0, le=2.0)
@@ -215,9 +229,10 @@ class Contact(_Section):
 class Ground(_Section):
     """[ground]: the plane z = 0."""
 
-    stiffness: float = Field(2.0e4, gt=0.0)  # [N/m]
-    restitution: float = Field(0.2, gt=0.0, le=1.0)
-    friction: float = Field(0.6, ge=0.0, le=10.0)
+    # snow-covered ground: soft, dissipative, slippery (a slab slides out on it)
+    stiffness: FiniteFloat = Field(2.0e3, gt=0.0)  # [N/m]
+    restitution: float = Field(0.1, gt=0.0, le=1.0)
+    friction: float = Field(0.3, ge=0.0, le=10.0)
 
 
 class Output(_Section):
@@ -260,8 +275,9 @@ class Scenario(_Section):
             raise ScenarioError(f"cannot read scenario file {path}: {exc}") from None
         try:
             data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError(f"malformed TOML in {path}: {exc}") from None
+        except (ValueError, RecursionError) as exc:  # ValueError: >4300-digit ints
+            what = "nested too deeply" if isinstance(exc, RecursionError) else exc
+            raise ScenarioError(f"malformed TOML in {path}: {what}") from None
         return cls.from_dict(data)
 
     def with_overrides(self, overrides: dict[str, Any]) -> Scenario:
@@ -323,8 +339,9 @@ def parse_override(text: str) -> tuple[str, Any]:
     key = key.strip()
     raw = raw.strip()
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+        doc = tomllib.loads(f"v = {raw}")
+        value = doc["v"] if len(doc) == 1 else raw  # "1\nx = 2" is not one value
+    except (ValueError, RecursionError):  # not TOML, a >4300-digit int, [[[[...
         value = raw
     return key, value
 
@@ -352,7 +369,7 @@ def _check_known_keys(data: dict[str, Any]) -> None:
                 near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
                 hint = f"; did you mean '{section}.{near[0]}'?" if near else ""
                 raise ScenarioError(
-                    f"unknown key '{section}.{key}'{hint} (keys of [{section}]: "
+                    f"unknown key {f'{section}.{key}'!r}{hint} (keys of [{section}]: "
                     f"{', '.join(allowed)})"
                 )
 

@@ -1,0 +1,101 @@
+"""Random small valid scenarios step stably at the automatic dt (issue #6).
+
+Each draw builds a scene (S1), steps it 6,000 times at ``stable_dt(scene, 0.1)``
+(0.5-2 s: sliding starts, bonds strain, an overhang may reach the ground) and
+checks that the kernel reports no failure, that every state array stays finite,
+and that the kinetic energy never exceeds the potential energy gravity can
+supply (all energy comes from the drop: bonds start at their rest length).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from snowslide import simulate
+from snowslide.config import ROOF_MATERIALS, Scenario, ScenarioError
+from snowslide.scene import build_scene
+
+G = 9.81  # [m/s^2]
+STEPS, CHUNKS = 6000, 12  # ~0.2-0.6 s simulated; KE checked every 500 steps
+
+STATE = (
+    "x v omega force torque roof_spring ground_spring x_ref shear bond_force "
+    "torque_i torque_j"
+).split()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    """Tiny systems step faster on one thread than with threads' overhead."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
+@st.composite
+def small_scenarios(draw) -> Scenario:
+    rho = sorted(draw(st.floats(100.0, 600.0)) for _ in range(2))
+    wet = sorted(draw(st.floats(0.0, 0.3)) for _ in range(2))
+    overrides = {
+        "simulation.seed": draw(st.integers(0, 2**32)),
+        "snowpack.nx": draw(st.integers(1, 4)),
+        "snowpack.ny": draw(st.integers(1, 4)),
+        "snowpack.nz": draw(st.integers(1, 4)),
+        "snowpack.radius": draw(st.floats(0.02, 0.06)),
+        "snowpack.lattice": draw(st.sampled_from(["hcp", "cubic"])),
+        "snowpack.jitter": draw(st.floats(0.0, 0.1)),
+        "snowpack.eave_gap": draw(st.floats(-0.1, 0.3)),
+        "snowpack.density_min": rho[0],
+        "snowpack.density_max": rho[1],
+        "snowpack.moisture_min": wet[0],
+        "snowpack.moisture_max": wet[1],
+        "roof.shape": draw(st.sampled_from(["shed", "gable"])),
+        "roof.pitch_deg": draw(st.floats(10.0, 70.0)),
+        "roof.material": draw(st.sampled_from(sorted(ROOF_MATERIALS))),
+        "roof.eave_height": draw(st.floats(0.5, 5.0)),
+        "bonds.stiffness": draw(st.floats(5.0e3, 5.0e4)),
+        "bonds.randomness": draw(st.floats(0.0, 0.5)),
+        "bonds.damping_ratio": draw(st.floats(0.0, 1.0)),
+        "contact.stiffness": draw(st.floats(5.0e3, 5.0e4)),
+        "roof.stiffness": draw(st.floats(5.0e3, 5.0e4)),
+        "ground.stiffness": draw(st.floats(5.0e3, 5.0e4)),
+    }
+    try:
+        return Scenario().with_overrides(overrides).resolved()
+    except ScenarioError as exc:  # every draw above is in range: a bug
+        raise AssertionError(f"valid draw refused: {exc}") from None
+
+
+@settings(
+    max_examples=8,
+    deadline=None,  # the first example loads the compiled kernels
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(scenario=small_scenarios())
+def test_random_small_scenario_is_stable_at_the_auto_dt(scenario: Scenario) -> None:
+    scene = build_scene(scenario)
+    dt = simulate.stable_dt(scene, 0.1)
+    engine = simulate.Engine.from_scene(scene, dt)
+    a = engine.arrays
+    m, z0 = a["mass"], a["x"][:, 2].copy()
+    assert np.all(z0 > 0.0)  # the pack starts above the ground
+    # everything gravity can give: the whole drop of each centre to z = 0; the
+    # real drop ends at z = r, so this bound already has a margin of sum(m g r)
+    available = float(np.sum(m * G * z0))
+    for _ in range(CHUNKS):
+        status = engine.advance(STEPS // CHUNKS)
+        assert status == 0, f"kernel status {status} at t = {engine.t:.4f} s"
+        for key in STATE:
+            assert np.all(np.isfinite(a[key])), key
+        ke = engine.kinetic_energy()
+        # 1 %: damped contacts dissipate; this only allows round-off and the
+        # elastic energy of initial jitter overlaps, never an integrator gain
+        assert ke <= 1.01 * available, (ke, available)
+    assert engine.step == STEPS
+    # penalty ground: a particle sinks by a fraction of r, never through z = 0
+    assert np.all(a["x"][:, 2] > 0.0)
