@@ -37,8 +37,10 @@ def print_info(run_dir: Path) -> int:
         return 2
     frames = frame_paths(run_dir)
     if not frames:
-        print(f"snowslide: error: {run_dir}: no frames (not a run folder?)",
-              file=sys.stderr)
+        print(
+            f"snowslide: error: {run_dir}: no frames (not a run folder?)",
+            file=sys.stderr,
+        )
         return 2
     complete, why = run_status(run_dir)
     first = load_frame(frames[0])

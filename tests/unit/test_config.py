@@ -46,9 +46,10 @@ def test_defaults_are_designs_key_table() -> None:
     assert s.output.frame_interval == 1.0 / 30.0
 
 
-def test_default_density_range_is_designs() -> None:
+def test_default_density_range_is_fastened_snow() -> None:
+    # departs from DESIGN §6's 150-500: settled roof snow, Table I 0.25-0.50 g/cm^3
     p = Scenario().snowpack
-    assert (p.density_min, p.density_max) == (150.0, 500.0)
+    assert (p.density_min, p.density_max) == (250.0, 450.0)
 
 
 def test_scenario_has_the_designs_sections() -> None:

@@ -154,12 +154,16 @@ def contact_row(
     for p in range(nl_ptr[i], nl_ptr[i + 1]):
         j = nl_j[p]
         b = nl_bond[p]
+        if b >= 0 and intact[b]:  # bonded pairs interact through the bond only
+            continue
         d0, d1, d2 = x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2]
-        d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        overlap = radius[i] + radius[j] - d
-        if (b >= 0 and intact[b]) or overlap <= 0.0 or d == 0.0:
+        d2sum = d0 * d0 + d1 * d1 + d2 * d2
+        reach = radius[i] + radius[j]
+        if d2sum >= reach * reach or d2sum == 0.0:
             hist[p, 0] = hist[p, 1] = hist[p, 2] = 0.0
             continue
+        d = math.sqrt(d2sum)
+        overlap = reach - d
         n0, n1, n2 = d0 / d, d1 / d, d2 / d
         m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
         eta = 2.0 * zeta * math.sqrt(m_eff * k)

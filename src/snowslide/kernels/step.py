@@ -62,9 +62,11 @@ def particle_pass(
     """Force and torque on every particle: gravity, bonds, contacts, roof, ground."""
     dt = params[P_DT]
     for i in prange(x.shape[0]):
-        f = np.zeros(3)
-        t = np.zeros(3)
+        f = force[i]  # row views: accumulate in place, no allocation per particle
+        t = torque[i]
+        f[0] = f[1] = 0.0
         f[2] = mass[i] * params[P_GZ]
+        t[0] = t[1] = t[2] = 0.0
         gather_bonds(i, inc_ptr, inc_bond, bond_i, bond_force, torque_i, torque_j, f, t)
         contact_row(
             i,
@@ -123,9 +125,6 @@ def particle_pass(
             ground_spring,
             f,
         )
-        for a in range(3):
-            force[i, a] = f[a]
-            torque[i, a] = t[a]
 
 
 @njit(cache=True, parallel=True)
