@@ -650,6 +650,18 @@ def _load() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
+# settings that change how the kernels' threads behave, recorded with the results
+_THREAD_ENV = (
+    "NUMBA_NUM_THREADS",
+    "NUMBA_THREADING_LAYER",
+    "NUMBA_CACHE_DIR",
+    "OMP_WAIT_POLICY",
+    "OMP_NUM_THREADS",
+    "OMP_PROC_BIND",
+    "GOMP_SPINCOUNT",
+)
+
+
 def _meta(args, started: float, load_before) -> dict[str, Any]:
     import numba
     import numpy as np
@@ -678,6 +690,7 @@ def _meta(args, started: float, load_before) -> dict[str, Any]:
         "load_avg_before": list(load_before),
         "load_avg_after": list(os.getloadavg()),
         "dt": DT,
+        "env": {k: os.environ[k] for k in _THREAD_ENV if k in os.environ},
         "repeat": args.repeat,
         "quick": bool(args.quick),
     }
@@ -912,6 +925,7 @@ def print_report(r: dict[str, Any]) -> None:
         f"load average before {_fmt_load(meta['load_avg_before'])}, after "
         f"{_fmt_load(meta['load_avg_after'])} on {meta['cpu_count']} cores; "
         f"threading layer {r['sizes'][0]['threading_layer']}; commit {meta['commit']}"
+        + "".join(f"; {k}={v}" for k, v in meta.get("env", {}).items())
     )
 
 

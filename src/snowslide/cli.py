@@ -134,6 +134,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RunError as exc:
         print(f"snowslide: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    except OSError as exc:  # a full disk or a vanished folder mid-run
+        print(f"snowslide: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print("snowslide: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -308,9 +308,10 @@ class Scenario(_Section):
         updates: dict[str, Any] = {}
         along, across = pack_extent(self.snowpack)
         if roof.length == "auto":
-            updates["length"] = round(max(1.0, self.snowpack.eave_gap + along + 0.3), 6)
+            # a house-sized roof with room above the pack (it fits the pack)
+            updates["length"] = round(max(2.5, self.snowpack.eave_gap + along + 0.3), 6)
         if roof.width == "auto":
-            updates["width"] = round(across + 0.3, 6)
+            updates["width"] = round(max(3.0, across + 0.3), 6)
         mu_s = roof.mu_static
         if mu_s == "auto":
             mu_s = round(math.tan(math.radians(ROOF_MATERIALS[roof.material])), 6)

@@ -13,6 +13,7 @@ import os
 import signal
 import threading
 import time
+import zipfile
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -282,7 +283,13 @@ def resume(out: str | Path, *, progress: bool = False) -> dict[str, Any]:
         scenario = Scenario.from_toml(out / "scenario.toml").resolved()
     except ScenarioError as exc:
         raise RunError(f"{out}: not a resumable run folder ({exc})") from None
-    state = checkpoint.load(out)
+    try:
+        state = checkpoint.load(out)
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        raise RunError(
+            f"{out}: checkpoint.npz is unreadable ({exc}); start the run again "
+            f"with snowslide run"
+        ) from None
     if state is None:
         raise RunError(
             f"{out}: no checkpoint to resume from (the run was stopped before its "
@@ -418,6 +425,14 @@ class _Job:
 
     def save_checkpoint(self, index: int, frame, wall0: float) -> None:
         self.finish(frame, wall0, complete=False)
+        try:
+            self._save(index)
+        except OSError as exc:
+            msg = f"cannot write the checkpoint in {self.out}: {exc}"
+            raise RunError(msg) from None
+        self.log.info("checkpoint at frame %d (t = %.4f s)", index, self.engine.t)
+
+    def _save(self, index: int) -> None:
         checkpoint.save(
             self.out,
             self.engine.mutable_arrays(),
@@ -428,7 +443,6 @@ class _Job:
                 "summary": self.summary,
             },
         )
-        self.log.info("checkpoint at frame %d (t = %.4f s)", index, self.engine.t)
 
     def finish(self, frame, wall0: float, complete: bool) -> None:
         _finish(
@@ -505,7 +519,10 @@ def _finish(summary, engine, frame, stepping, wall0, out, complete) -> None:
         ),
     )
     summary["wall_time"] = time.perf_counter() - wall0
-    write_json(Path(out) / "summary.json", summary)
+    try:
+        write_json(Path(out) / "summary.json", summary)
+    except OSError as exc:
+        raise RunError(f"cannot write {Path(out) / 'summary.json'}: {exc}") from None
 
 
 def _drain(pending: list[Future], keep: int = 0) -> list[Future]:

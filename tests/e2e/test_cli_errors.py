@@ -138,11 +138,11 @@ CASES = {
     "set_too_many_dots": Case(
         _sets("roof.pitch.deg=30"), ["'roof.pitch.deg'", "expected section.key"]
     ),
-    # consistency of the resolved scenario: the default pack is 0.805 m along
-    # the slope from eave_gap = -0.12, so a 0.5 m roof cannot hold it
+    # consistency of the resolved scenario: the default pack reaches 0.38 m up
+    # the slope from eave_gap = -0.4, so a 0.2 m roof cannot hold it
     "roof_too_short": Case(
-        _sets("roof.length=0.5"),
-        ["roof.length = 0.5", "snowpack.eave_gap = -0.12", "past the ridge"],
+        _sets("roof.length=0.2"),
+        ["roof.length = 0.2", "snowpack.eave_gap = -0.4", "past the ridge"],
     ),
 }
 

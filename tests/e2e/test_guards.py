@@ -173,12 +173,6 @@ def test_full_disk_is_a_run_error_and_leaves_no_truncated_frame(tmp_path, monkey
         assert load_summary(out)["complete"] is False
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=OSError,
-    reason="simulate.py: OSError from write_json/checkpoint.save escapes as OSError "
-    "(a traceback from the CLI), not RunError; reported in issue #6",
-)
 @pytest.mark.parametrize("target", ["summary", "checkpoint"])
 def test_full_disk_while_writing_the_summary_or_a_checkpoint_is_a_run_error(
     tmp_path, monkeypatch, target
@@ -194,12 +188,6 @@ def test_full_disk_while_writing_the_summary_or_a_checkpoint_is_a_run_error(
         simulate.run(_tiny(**{"simulation.checkpoint_every": 2}), out=tmp_path / "r")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="simulate.resume: checkpoint.load's ValueError (bad or pickled npz) "
-    "escapes as a traceback; reported in issue #6",
-)
 def test_resume_from_a_corrupt_checkpoint_is_one_line_error(cli, tmp_path):
     (tmp_path / "scenario.toml").write_text(_tiny().to_toml(), encoding="utf-8")
     (tmp_path / checkpoint.NAME).write_bytes(b"not an npz")

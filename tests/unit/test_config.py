@@ -247,8 +247,9 @@ def test_resolved_roof_grows_with_the_pack() -> None:
 
 
 def test_resolved_rejects_a_roof_too_short_for_the_pack() -> None:
-    s = Scenario().with_overrides({"roof.length": 0.5})
-    with pytest.raises(ScenarioError, match=r"roof\.length = 0\.5"):
+    # the default pack reaches 0.38 m up the slope from the eave
+    s = Scenario().with_overrides({"roof.length": 0.2})
+    with pytest.raises(ScenarioError, match=r"roof\.length = 0\.2"):
         s.resolved()
 
 

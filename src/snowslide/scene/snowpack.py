@@ -150,10 +150,11 @@ def build_bonds(
     """Bonds of Eq. (4) with stiffness (6), damping and strengths (DESIGN §3, §3a).
 
     A bond's breaking force is the measured strength at the pair's mean density
-    times the bond's cross-section (2 r)^2, scaled by ``tensile_scale`` / ``shear_scale`` and by
-    k_ij / k: wetter or mismatched pairs, whose spring (6) is weaker, also break
-    sooner (the paper's rules A and B). The elastic limit is the tensile
-    breaking force over k_ij L0, unless ``bonds.elastic_limit`` fixes it.
+    times the bond's cross-section (2 r)^2, scaled by ``tensile_scale`` or
+    ``shear_scale`` and by k_ij / k: wetter or mismatched pairs, whose spring
+    (6) is weaker, also break sooner (the paper's rules A and B). The elastic
+    limit is the tensile breaking force over k_ij L0, unless
+    ``bonds.elastic_limit`` fixes it.
     """
     b = scenario.bonds
     tree = cKDTree(p.x)
