@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from snowslide.scene.roof import RoofGeometry
 
@@ -18,6 +16,9 @@ def fragments(
     Labels are numbered by each fragment's lowest particle index (0, 1, ...), so
     they are stable for a given state.
     """
+    from scipy.sparse import coo_matrix  # scipy.sparse loads slowly: only when used
+    from scipy.sparse.csgraph import connected_components
+
     i, j = bond_i[intact], bond_j[intact]
     graph = coo_matrix((np.ones(len(i), dtype=np.int8), (i, j)), shape=(n, n))
     _, labels = connected_components(graph, directed=False)

@@ -326,7 +326,7 @@ class _Job:
     def start(cls, scenario: Scenario, out: Path) -> _Job:
         scene = build_scene(scenario)
         sim = scenario.simulation
-        _set_threads(sim.threads)
+        _set_threads(sim.threads, scene.particles.n)
         auto_dt = stable_dt(scene, sim.dt_safety)
         dt = auto_dt if sim.dt == "auto" else float(sim.dt)
         steps_per_frame = max(1, round(scenario.output.frame_interval / dt))
@@ -567,13 +567,20 @@ def _instability_message(
     )
 
 
-def _set_threads(threads: int) -> None:
+SERIAL_BELOW = 1_000  # particles: below this, starting threads costs more than it gains
+
+
+def _set_threads(threads: int, n_particles: int) -> None:
+    """``simulation.threads``; 0 means all cores, or one for a small scene."""
     import numba
 
     from snowslide import kernels  # noqa: F401  (sets the threading layer)
 
-    n = threads or os.cpu_count() or 1
-    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+    if threads:
+        n = threads
+    else:
+        n = 1 if n_particles < SERIAL_BELOW else (os.cpu_count() or 1)
+    numba.set_num_threads(max(1, min(n, numba.config.NUMBA_NUM_THREADS)))
 
 
 class _progress:
