@@ -139,9 +139,14 @@ def test_each_density_term_alone_gives_its_exact_trend(term: str) -> None:
         "depth": local[:, 2],
     }[term]
     assert _is_monotone(key, rho, -1)  # denser toward middle / eave / bottom
-    # the score spans [0, 1] on the lattice, so the range is used in full;
-    # 1e-9 kg/m^3: rounding of the linear mapping (the middle, 26 r, is a site)
-    assert rho.max() == pytest.approx(p.density_max, abs=1e-9)
+    # the score reaches 1 at the eave row and the bottom layer; across the width
+    # the site nearest the middle (r/2 off it in hcp) scores 1 - (2 d / span)^2;
+    # 1e-9 kg/m^3: rounding of the linear mapping
+    best = 1.0
+    if term == "width":
+        best = 1.0 - (2.0 * key.min() / np.ptp(local[:, 0])) ** 2
+    top = p.density_min + (p.density_max - p.density_min) * best
+    assert rho.max() == pytest.approx(top, abs=1e-9)
     assert rho.min() == pytest.approx(p.density_min, abs=1e-9)
     # depends on nothing else: equal keys, equal densities
     _, inverse = np.unique(np.round(key, 9), return_inverse=True)
