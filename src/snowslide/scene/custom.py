@@ -6,10 +6,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from snowslide.config import Scenario
-from snowslide.physics.roof import adhesion_force, paper_adhesion_stress
 from snowslide.scene.roof import build_roof
-from snowslide.scene.snowpack import Scene, build_bonds
-from snowslide.state import ParticleState
+from snowslide.scene.snowpack import Scene, build_bonds, new_particles
 
 
 def custom_scene(
@@ -48,24 +46,7 @@ def custom_scene(
     rho = full(density)
     m = full(mass, 0.0) if mass is not None else rho * 4.0 * np.sqrt(2.0) * r**3
     w = full(moisture)
-    if scenario.roof.adhesion == "paper":
-        stress = paper_adhesion_stress(w)
-    else:
-        stress = np.full(n, float(scenario.roof.adhesion))
-    particles = ParticleState(
-        x=x,
-        v=vec(v),
-        omega=vec(omega),
-        radius=r,
-        mass=m,
-        density=rho,
-        moisture=w,
-        adhesion=adhesion_force(stress, r),
-        roof_spring=np.zeros((n, 3)),
-        roof_stuck=np.ones(n, dtype=np.int8),
-        roof_face=np.full(n, -1, dtype=np.int32),
-        ground_spring=np.zeros((n, 3)),
-    )
+    particles = new_particles(scenario, x, r, m, rho, w, v=vec(v), omega=vec(omega))
     rng = np.random.default_rng(scenario.simulation.seed)
     bonds = build_bonds(scenario, particles, rng)
     if not bonded:

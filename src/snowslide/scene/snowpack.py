@@ -214,6 +214,32 @@ def build_bonds(
     )
 
 
+def new_particles(
+    scenario: Scenario, x, radius, mass, density, moisture, v=None, omega=None
+) -> ParticleState:
+    """Particles at rest (unless ``v``/``omega``), stuck to the roof, with the
+    roof adhesion of ``roof.adhesion``: Eq. (10) of their moisture, or a stress."""
+    n = len(x)
+    if scenario.roof.adhesion == "paper":
+        stress = paper_adhesion_stress(moisture)
+    else:
+        stress = np.full(n, float(scenario.roof.adhesion))
+    return ParticleState(
+        x=np.ascontiguousarray(x, dtype=np.float64),
+        v=np.zeros((n, 3)) if v is None else v,
+        omega=np.zeros((n, 3)) if omega is None else omega,
+        radius=radius,
+        mass=mass,
+        density=density,
+        moisture=moisture,
+        adhesion=adhesion_force(stress, radius),
+        roof_spring=np.zeros((n, 3)),
+        roof_stuck=np.ones(n, dtype=np.int8),
+        roof_face=np.full(n, -1, dtype=np.int32),
+        ground_spring=np.zeros((n, 3)),
+    )
+
+
 def build_scene(scenario: Scenario) -> Scene:
     """S1: the resolved scenario's roof, particles and bonds, from its seed."""
     scenario = scenario.resolved()
@@ -233,23 +259,6 @@ def build_scene(scenario: Scenario) -> Scene:
     _, _, volume = _lattice_steps(pack)
     radius = np.full(n, pack.radius)
     mass = density * volume
-    if scenario.roof.adhesion == "paper":
-        stress = paper_adhesion_stress(moisture)
-    else:
-        stress = np.full(n, float(scenario.roof.adhesion))
-    particles = ParticleState(
-        x=np.ascontiguousarray(x),
-        v=np.zeros((n, 3)),
-        omega=np.zeros((n, 3)),
-        radius=radius,
-        mass=mass,
-        density=density,
-        moisture=moisture,
-        adhesion=adhesion_force(stress, radius),
-        roof_spring=np.zeros((n, 3)),
-        roof_stuck=np.ones(n, dtype=np.int8),
-        roof_face=np.full(n, -1, dtype=np.int32),
-        ground_spring=np.zeros((n, 3)),
-    )
+    particles = new_particles(scenario, x, radius, mass, density, moisture)
     bonds = build_bonds(scenario, particles, rng)
     return Scene(scenario=scenario, particles=particles, bonds=bonds, roof=roof)
