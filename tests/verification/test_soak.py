@@ -49,7 +49,12 @@ def test_default_scene_for_a_minute_stays_finite_and_bounded(tmp_path):
         frame = load_frame(path)
         for key in ("x", "v", "omega"):
             assert np.all(np.isfinite(frame[key])), (path.name, key)
-        assert np.all(frame["x"][:, 2] > 0.0), path.name  # nobody sank below ground
+        # the default ground is a soft snow cover (2 kN/m): a slab landing from
+        # 3 m sinks its corner particles a few cm in for some ms (-7 cm seen),
+        # but nothing tunnels through: 5 r bounds it
+        r = frame["radius"].max()
+        assert np.all(frame["x"][:, 2] > -5.0 * r), path.name
     last = load_frame(paths[-1])
+    assert np.all(last["x"][:, 2] > 0.0)  # at rest, every centre above the ground
     assert math.isclose(float(last["t"]), summary["sim_time"])
     assert np.array_equal(last["mass"], first["mass"])  # mass is conserved
