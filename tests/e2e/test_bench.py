@@ -68,7 +68,12 @@ def test_every_size_has_positive_finite_figures(bench):
         for key in ("bonds_per_particle", "neighbours_per_particle", "speedup"):
             assert positive(s[key]), key
         assert MEMORY_KEYS <= set(s["memory"])
-        assert all(positive(s["memory"][k]) for k in MEMORY_KEYS)
+        mem = s["memory"]
+        assert positive(mem["arrays_bytes_per_particle"])
+        # the peak-RSS growth may be 0 for a small N: the process's earlier peak
+        # (imports, compile) can already cover it
+        peak = mem["peak_rss_bytes_per_particle"]
+        assert math.isfinite(peak) and peak >= 0.0
         assert positive(s["numpy"]["particle_steps_per_s"])
         assert all(positive(r) for r in s["numpy"]["ratio"].values())
         assert s["numpy"]["max_abs_deviation_m"] < 1e-9  # the same trajectory
