@@ -33,6 +33,29 @@ def run_cli(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedP
     )
 
 
+def assert_same_frames(a: Path, b: Path) -> None:
+    """The two run folders hold the same frame files, every array bitwise equal."""
+    import numpy as np
+
+    from snowslide.io import frame_paths, load_frame
+
+    pa, pb = frame_paths(a), frame_paths(b)
+    assert [p.name for p in pa] == [p.name for p in pb]
+    for fa_path, fb_path in zip(pa, pb, strict=True):
+        fa, fb = load_frame(fa_path), load_frame(fb_path)
+        assert fa.keys() == fb.keys()
+        for name in fa:
+            np.testing.assert_array_equal(
+                fa[name], fb[name], err_msg=f"{fb_path.name} {name}"
+            )
+
+
+@pytest.fixture(scope="session")
+def same_frames() -> Callable[[Path, Path], None]:
+    """``same_frames(dir_a, dir_b)``: assert bitwise equal frames."""
+    return assert_same_frames
+
+
 @pytest.fixture(scope="session")
 def cli() -> Callable[..., subprocess.CompletedProcess]:
     """The CLI runner: ``cli("run", path, "--out", d)`` -> CompletedProcess."""

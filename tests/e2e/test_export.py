@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import subprocess
-import sys
 from pathlib import Path
 
 import meshio
@@ -26,30 +24,21 @@ TINY = [
 ]
 
 
-def snowslide(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "snowslide.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-
-
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory) -> Path:
+def tiny_run(tmp_path_factory, cli) -> Path:
     out = tmp_path_factory.mktemp("tiny") / "run"
-    done = snowslide("run", "--out", str(out), *TINY, "--quiet")
+    done = cli("run", "--out", str(out), *TINY, "--quiet")
     assert done.returncode == 0, done.stderr
     return out
 
 
-def test_export_and_plot_a_real_run(tiny_run):
+def test_export_and_plot_a_real_run(tiny_run, cli):
     from pxr import Usd, UsdGeom
 
     formats = "vtk,usd,csv,parquet"
     if importlib.util.find_spec("snowslide.surface") is not None:
         formats += ",ply,obj"
-    done = snowslide("export", str(tiny_run), "--format", formats)
+    done = cli("export", str(tiny_run), "--format", formats)
     assert done.returncode == 0, done.stderr
     assert "csv+parquet" in done.stdout
     paths = frame_paths(tiny_run)
@@ -65,15 +54,15 @@ def test_export_and_plot_a_real_run(tiny_run):
     if "ply" in formats:
         assert len(list((tiny_run / "ply").glob("snow_*.ply"))) == len(paths)
 
-    done = snowslide("plot", str(tiny_run), "--color", "speed", "--quiet")
+    done = cli("plot", str(tiny_run), "--color", "speed", "--quiet")
     assert done.returncode == 0, done.stderr
     assert done.stdout == ""
     assert (tiny_run / "landing_map.png").stat().st_size > 0
     assert (tiny_run / "timeline.png").stat().st_size > 0
 
 
-def test_export_of_a_missing_folder_is_one_line(tmp_path):
-    done = snowslide("export", str(tmp_path / "nope"), "--format", "vtk")
+def test_export_of_a_missing_folder_is_one_line(tmp_path, cli):
+    done = cli("export", str(tmp_path / "nope"), "--format", "vtk")
     assert done.returncode == 2
     assert done.stderr.strip().count("\n") == 0
     assert "no such run folder" in done.stderr

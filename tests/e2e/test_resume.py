@@ -8,10 +8,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from snowslide.io import frame_paths, load_frame, load_summary
+from snowslide.io import frame_paths, load_summary
 
 SCENE = [
     "--set",
@@ -67,7 +66,7 @@ def reference(tmp_path_factory) -> Path:
 
 
 def test_sigkill_then_resume_gives_the_frames_of_an_uninterrupted_run(
-    reference, tmp_path
+    reference, tmp_path, same_frames
 ):
     out = tmp_path / "run"
     proc = start_and_wait(out, 6.0, min_frames=11)  # past two checkpoints (4, 8)
@@ -80,13 +79,7 @@ def test_sigkill_then_resume_gives_the_frames_of_an_uninterrupted_run(
         snowslide("resume", out, "--quiet"), capture_output=True, text=True
     )
     assert done.returncode == 0, done.stderr
-    ref_frames, frames = frame_paths(reference), frame_paths(out)
-    assert [p.name for p in frames] == [p.name for p in ref_frames]
-    for a, b in zip(ref_frames, frames, strict=True):
-        fa, fb = load_frame(a), load_frame(b)
-        assert fa.keys() == fb.keys()
-        for key in fa:
-            assert np.array_equal(fa[key], fb[key]), (b.name, key)  # bitwise
+    same_frames(reference, out)  # bitwise
     s_ref, s = load_summary(reference), load_summary(out)
     assert s["complete"] and s["timeline"] == s_ref["timeline"]
     assert s["steps"] == s_ref["steps"]

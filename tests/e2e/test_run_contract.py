@@ -164,17 +164,9 @@ def test_fragment_labels_are_components(frames) -> None:
 
 
 def test_rerunning_scenario_toml_reproduces_the_frames(
-    tiny_run: Path, tiny_rerun: Path
+    tiny_run: Path, tiny_rerun: Path, same_frames
 ) -> None:
-    a, b = frame_paths(tiny_run), frame_paths(tiny_rerun)
-    assert [p.name for p in a] == [p.name for p in b]
-    for pa, pb in zip(a, b, strict=True):
-        fa, fb = load_frame(pa), load_frame(pb)
-        assert fa.keys() == fb.keys()
-        for name in fa:
-            np.testing.assert_array_equal(
-                fa[name], fb[name], err_msg=f"{pa.name} {name}"
-            )
+    same_frames(tiny_run, tiny_rerun)
     sa, sb = load_summary(tiny_run), load_summary(tiny_rerun)
     for key in ("particles", "bonds_initial", "bonds_final", "steps", "dt", "timeline"):
         assert sa[key] == sb[key], key
