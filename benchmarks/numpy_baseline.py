@@ -2,10 +2,11 @@
 
 A reference for the benchmark (how much the compiled kernels buy) and a second,
 independent reading of the kernels' laws: bonds (Eqs. 2, 3, 5 with the shear
-spring turned into the new tangent plane), unbonded contacts from the same full
-Verlet rows, roof and ground contacts with their Coulomb-capped springs,
-gravity, symplectic Euler, and the Verlet rebuild at half the skin (here with
-scipy's cKDTree). Forces are scattered with ``np.add.at``.
+spring turned into the new tangent plane), unbonded contacts of broken bonds'
+pairs and of the full Verlet rows (pairs never bonded), roof and ground
+contacts with their Coulomb-capped springs, gravity, symplectic Euler, and
+the Verlet rebuild at half the skin (here with scipy's cKDTree). Forces are
+scattered with ``np.add.at``.
 
 It works on copies of an engine's arrays (``NumpyStep.from_engine``) and follows
 the same trajectory as the kernels to rounding (tests/unit/test_numpy_baseline.py).
@@ -84,9 +85,10 @@ class NumpyStep:
         skin = self.p[ks.P_SKIN]
         for _ in range(n_steps):
             force, torque = self.forces()
-            if self.integrate(force, torque) > 0:
+            bad, disp2 = self.integrate(force, torque)
+            if bad > 0:
                 return ks.STATUS_NONFINITE
-            if self.a["disp2"].max() > 0.25 * skin * skin:
+            if disp2.max(initial=0.0) > 0.25 * skin * skin:
                 self.rebuild()
         return ks.STATUS_OK
 
@@ -103,9 +105,11 @@ class NumpyStep:
         return force, torque
 
     def bonds(self, force: np.ndarray, torque: np.ndarray) -> None:
-        """Eqs. (2), (3), (5) on every intact bond; scatter onto both ends."""
+        """Eqs. (2), (3), (5) on every intact bond, scattered onto both ends; the
+        pairs of broken bonds (also those broken now) touch as contacts."""
         a, dt = self.a, self.p[ks.P_DT]
         x, v, omega, radius = a["x"], a["v"], a["omega"], a["radius"]
+        ratio = self.p[ks.P_SHEAR_RATIO]
         b = np.flatnonzero(a["intact"])
         i, j = a["bond_i"][b], a["bond_j"][b]
         dv = x[j] - x[i]
@@ -127,8 +131,9 @@ class NumpyStep:
         u = u + w * dt
         rest = a["rest_length"][b]
         stretch = d - rest
-        fn = a["k_n"][b] * stretch + a["eta_n"][b] * wn
-        fs = a["k_s"][b][:, None] * u + a["eta_s"][b][:, None] * w
+        k_n, eta_n = a["k_n"][b], a["eta_n"][b]
+        fn = k_n * stretch + eta_n * wn
+        fs = (ratio * k_n)[:, None] * u + (np.sqrt(ratio) * eta_n)[:, None] * w
         compressive = np.where(fn < 0.0, -fn, 0.0)
         broken = (stretch > a["limit"][b] * rest) | (
             _norm(fs) > a["cohesion"][b] + self.p[ks.P_LAMBDA] * compressive
@@ -144,22 +149,41 @@ class NumpyStep:
         np.add.at(force, j, -f)
         np.add.at(torque, i, r_i[keep][:, None] * t)
         np.add.at(torque, j, r_j[keep][:, None] * t)
+        # broken bonds: unbonded contacts, the bond's shear slot their spring
+        b = np.flatnonzero(~a["intact"])
+        i, j = a["bond_i"][b], a["bond_j"][b]
+        hist = a["shear"][b]
+        s, f, t_i, t_j = self.contact(i, j, hist)
+        a["shear"][b] = hist
+        np.add.at(force, i[s], f)
+        np.add.at(force, j[s], -f)
+        np.add.at(torque, i[s], t_i)
+        np.add.at(torque, j[s], t_j)
 
     def contacts(self, force: np.ndarray, torque: np.ndarray) -> None:
-        """Unbonded spring-dashpot contacts with capped friction, per Verlet slot."""
+        """Unbonded contacts of the Verlet rows (never-bonded pairs), on the row's
+        particle only: full rows hold each pair twice."""
+        a = self.a
+        i, j, hist = self.nl_i, a["nl_j"], a["nl_hist"]
+        s, f, t_i, _ = self.contact(i, j, hist)
+        np.add.at(force, i[s], f)
+        np.add.at(torque, i[s], t_i)
+
+    def contact(self, i, j, hist):
+        """Spring-dashpot contacts with capped friction of the pairs (i, j).
+
+        hist : (M, 3) the pairs' tangential springs, updated in place (zeroed
+        for pairs apart). Returns (touching rows, force on i, torque on i,
+        torque on j) of the touching pairs.
+        """
         a, p, dt = self.a, self.p, self.p[ks.P_DT]
         x, v, omega, radius, mass = a["x"], a["v"], a["omega"], a["radius"], a["mass"]
-        hist, nl_bond = a["nl_hist"], a["nl_bond"]
-        i, j = self.nl_i, a["nl_j"]
         dv = x[j] - x[i]
         d = _norm(dv)
         overlap = radius[i] + radius[j] - d
-        bonded = (nl_bond >= 0) & a["intact"][np.maximum(nl_bond, 0)]
-        live = ~bonded & (overlap > 0.0) & (d != 0.0)
+        live = (overlap > 0.0) & (d != 0.0)
         hist[~live] = 0.0
         s = np.flatnonzero(live)
-        if len(s) == 0:
-            return
         i, j, d, overlap = i[s], j[s], d[s], overlap[s]
         n = dv[s] / d[:, None]
         k, zeta = p[ks.P_CK], p[ks.P_CZETA]
@@ -181,8 +205,8 @@ class NumpyStep:
             p[ks.P_CMU] * fn,
         )
         hist[s] = u
-        np.add.at(force, i, -fn[:, None] * n + ft)
-        np.add.at(torque, i, r_i[:, None] * _cross(n, ft))
+        c = _cross(n, ft)
+        return s, -fn[:, None] * n + ft, r_i[:, None] * c, r_j[:, None] * c
 
     def roof(self, force: np.ndarray) -> None:
         """Penalty normal force and stick-slip friction of the face under each one."""
@@ -259,8 +283,9 @@ class NumpyStep:
         ft[:, 2] = fn
         np.add.at(force, s, ft)
 
-    def integrate(self, force: np.ndarray, torque: np.ndarray) -> int:
-        """Symplectic Euler; returns the count of non-finite particles."""
+    def integrate(self, force: np.ndarray, torque: np.ndarray):
+        """Symplectic Euler; returns (count of non-finite particles, squared
+        displacements since the last rebuild)."""
         a, dt = self.a, self.p[ks.P_DT]
         a["force"][...] = force
         a["torque"][...] = torque
@@ -268,13 +293,13 @@ class NumpyStep:
         a["x"] += a["v"] * dt
         a["omega"] += torque / a["inertia"][:, None] * dt
         e = a["x"] - a["x_ref"]
-        a["disp2"][...] = _dot(e, e)
-        ok = np.isfinite(a["disp2"]) & np.isfinite(a["v"].sum(axis=1))
-        return int((~ok).sum())
+        disp2 = _dot(e, e)
+        ok = np.isfinite(disp2) & np.isfinite(a["v"].sum(axis=1))
+        return int((~ok).sum()), disp2
 
     def rebuild(self) -> None:
-        """Full Verlet rows of pairs within r_i + r_j + skin, sorted by neighbour;
-        tangential springs of persisting pairs carried over."""
+        """Full Verlet rows of the never-bonded pairs within r_i + r_j + skin,
+        sorted by neighbour; tangential springs of persisting pairs carried over."""
         a = self.a
         x, radius, skin = a["x"], a["radius"], self.p[ks.P_SKIN]
         n = len(x)
@@ -287,6 +312,8 @@ class NumpyStep:
         reach = radius[pi] + radius[pj] + skin
         dv = x[pj] - x[pi]
         near = _dot(dv, dv) < reach * reach
+        bond_keys = a["bond_i"].astype(np.int64) * n + a["bond_j"]
+        near &= ~np.isin(pi * n + pj, bond_keys)  # query_pairs gives pi < pj
         rows = np.concatenate([pi[near], pj[near]])
         cols = np.concatenate([pj[near], pi[near]])
         order = np.lexsort((cols, rows))
@@ -294,17 +321,11 @@ class NumpyStep:
         ptr = np.zeros(n + 1, dtype=np.int64)
         np.add.at(ptr, rows + 1, 1)
         ptr = np.cumsum(ptr)
-        # bond of each pair: the incidence list keyed by (particle, other)
-        inc_rows = np.repeat(np.arange(n), np.diff(a["inc_ptr"]))
-        bond = _lookup(
-            inc_rows * n + a["inc_other"], a["inc_bond"], rows * n + cols, -1
-        )
         old_keys = self.nl_i * n + a["nl_j"]
         slot = _lookup(old_keys, np.arange(len(old_keys)), rows * n + cols, -1)
         hist = np.zeros((len(rows), 3))
         hist[slot >= 0] = a["nl_hist"][slot[slot >= 0]]
-        a["nl_ptr"], a["nl_j"] = ptr, cols.astype(np.int32)
-        a["nl_bond"], a["nl_hist"] = bond.astype(np.int32), hist
+        a["nl_ptr"], a["nl_j"], a["nl_hist"] = ptr, cols.astype(np.int32), hist
         a["x_ref"][...] = x
         self.rebuilds += 1
         self._rows()

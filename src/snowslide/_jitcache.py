@@ -19,7 +19,7 @@ _HERE = Path(__file__).parent
 
 
 def _source_hash() -> str:
-    h = hashlib.sha256()
+    h = hashlib.sha256(Path(__file__).read_bytes())  # the JIT options below
     for sub in ("physics", "kernels"):
         for path in sorted((_HERE / sub).glob("*.py")):
             h.update(path.name.encode())
@@ -34,3 +34,11 @@ def cache_dir() -> Path:
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
     numba.config.CACHE_DIR = str(cache_dir())
+
+# Options of every compiled function. numpy's error model drops the
+# zero-division branch Python semantics put on each division; the laws divide
+# only by quantities that are positive by construction or checked first.
+JIT = {"cache": True, "error_model": "numpy"}
+# the small laws called once per bond, contact or particle: inlined into the
+# passes at numba's IR level (a call per bond returning a tuple cost ~30 %)
+JIT_INLINE = {**JIT, "inline": "always"}

@@ -58,6 +58,7 @@ QUICK_SIZES = (1_500, 6_000)
 BREAKDOWN_N = 48_000
 BASELINE = Path(__file__).resolve().parents[2] / "benchmarks" / "numpy_baseline.py"
 KB = 1024
+STEP_PASSES = ("pair_pass", "finish_pass")  # the passes of one step, in order
 
 
 # -- the command line --------------------------------------------------------
@@ -303,6 +304,8 @@ def _kernel_args(fn, engine) -> list[Any]:
     for name in inspect.signature(fn.py_func).parameters:
         if name == "params":
             args.append(engine.params)
+        elif name == "limit2":  # advance's rebuild threshold: half the skin
+            args.append(0.25 * float(engine.params[ks.P_SKIN]) ** 2)
         elif name in scalars:
             args.append(float(engine.params[scalars[name]]))
         else:
@@ -315,9 +318,8 @@ def _passes() -> dict[str, Any]:
     from snowslide.kernels import step as ks
 
     return {
-        "bond_pass": forces.bond_pass,
-        "particle_pass": ks.particle_pass,
-        "integrate": ks.integrate,
+        "pair_pass": forces.pair_pass,
+        "finish_pass": ks.finish_pass,
         "build_neighbours": grid.build_neighbours,
     }
 
@@ -326,7 +328,7 @@ def _rebuild_now(engine) -> None:
     """One Verlet rebuild outside ``advance``, as ``advance`` does it."""
     fn = _passes()["build_neighbours"]
     a = engine.arrays
-    a["nl_ptr"], a["nl_j"], a["nl_bond"], a["nl_hist"] = fn(*_kernel_args(fn, engine))
+    a["nl_ptr"], a["nl_j"], a["nl_hist"] = fn(*_kernel_args(fn, engine))
     a["x_ref"][...] = a["x"]
 
 
@@ -470,7 +472,7 @@ def breakdown(engine, threads, reps: int, rounds: int = 3) -> dict[str, Any]:
             per_call = (time.perf_counter() - start) / reps
             name = "advance_per_step"
             row[name] = min(row.get(name) or math.inf, per_call)
-        parts = [row.get(k) for k in ("bond_pass", "particle_pass", "integrate")]
+        parts = [row.get(k) for k in STEP_PASSES]
         if all(p is not None for p in parts):
             row["rest"] = row["advance_per_step"] - sum(parts)
         row["advance_rebuilds"] = engine.rebuilds - reb0
@@ -882,9 +884,7 @@ def print_report(r: dict[str, Any]) -> None:
                 t2.add_column(f"{t} thr", justify="right")
                 t2.add_column("share", justify="right")
         names = (
-            "bond_pass",
-            "particle_pass",
-            "integrate",
+            *STEP_PASSES,
             "rest",
             "advance_per_step",
             "build_neighbours",

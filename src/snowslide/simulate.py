@@ -81,8 +81,9 @@ class Engine:
         params[ks.P_GZETA] = restitution_damping_ratio(sc.ground.restitution)
         params[ks.P_GMU] = sc.ground.friction
         params[ks.P_SKIN] = sc.contact.skin * float(p.radius.max())
+        params[ks.P_SHEAR_RATIO] = sc.bonds.shear_ratio
         n, nb = p.n, b.n
-        inc_ptr, inc_other, inc_bond = ks.incidence(n, b.i, b.j)
+        bond_ptr, in_ptr, in_bond = ks.bond_layout(n, b.i, b.j)
         a: dict[str, np.ndarray] = dict(
             x=p.x,
             v=p.v,
@@ -98,24 +99,20 @@ class Engine:
             force=np.zeros((n, 3)),
             torque=np.zeros((n, 3)),
             x_ref=p.x.copy(),
-            disp2=np.zeros(n),
-            bond_i=b.i,
+            bond_i=b.i,  # for the fragments; the passes use bond_ptr
+            bond_ptr=bond_ptr,
             bond_j=b.j,
             rest_length=b.rest_length,
             k_n=b.k_n,
-            k_s=b.k_s,
             eta_n=b.eta_n,
-            eta_s=b.eta_s,
             limit=b.limit,
             cohesion=b.cohesion,
             shear=b.shear,
             intact=b.intact,
-            bond_force=np.zeros((nb, 3)),
-            torque_i=np.zeros((nb, 3)),
+            force_j=np.zeros((nb, 3)),
             torque_j=np.zeros((nb, 3)),
-            inc_ptr=inc_ptr,
-            inc_other=inc_other,
-            inc_bond=inc_bond,
+            in_ptr=in_ptr,
+            in_bond=in_bond,
             origin=roof.origin,
             up=roof.up,
             across=roof.across,
@@ -128,14 +125,13 @@ class Engine:
             a["x"],
             a["radius"],
             params[ks.P_SKIN],
-            inc_ptr,
-            inc_other,
-            inc_bond,
+            bond_ptr,
+            b.j,
             empty_ptr,
             np.zeros(0, dtype=np.int32),
             np.zeros((0, 3)),
         )
-        a["nl_ptr"], a["nl_j"], a["nl_bond"], a["nl_hist"] = nl
+        a["nl_ptr"], a["nl_j"], a["nl_hist"] = nl
         return cls(scene=scene, dt=dt, params=params, arrays=a)
 
     def advance(self, n_steps: int) -> int:
@@ -146,7 +142,7 @@ class Engine:
         done, status, rebuilds, *nl = ks.advance(
             n_steps, self.params, *(a[k] for k in _ADVANCE_ARGS)
         )
-        a["nl_ptr"], a["nl_j"], a["nl_bond"], a["nl_hist"] = nl
+        a["nl_ptr"], a["nl_j"], a["nl_hist"] = nl
         self.step += done
         self.rebuilds += rebuilds
         return status
@@ -180,14 +176,14 @@ class Engine:
 # what a step changes (the rest follows from the scenario and its seed)
 MUTABLE = (
     "x v omega roof_spring roof_stuck roof_face ground_spring x_ref shear intact "
-    "nl_ptr nl_j nl_bond nl_hist"
+    "nl_ptr nl_j nl_hist"
 ).split()
 
 _ADVANCE_ARGS = (
     "x v omega radius mass inertia adhesion roof_spring roof_stuck roof_face "
-    "ground_spring force torque x_ref disp2 bond_i bond_j rest_length k_n k_s eta_n "
-    "eta_s limit cohesion shear intact bond_force torque_i torque_j inc_ptr inc_other "
-    "inc_bond origin up across normal length width nl_ptr nl_j nl_bond nl_hist"
+    "ground_spring force torque x_ref bond_ptr bond_j rest_length k_n eta_n limit "
+    "cohesion shear intact force_j torque_j in_ptr in_bond origin up across normal "
+    "length width nl_ptr nl_j nl_hist"
 ).split()
 
 

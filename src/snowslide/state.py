@@ -54,8 +54,10 @@ class BondState:
 
     i, j          : (B,)   int32    particle indices, i < j
     rest_length   : (B,)   float64  [m] L0 = d_ij at creation
-    k_n, k_s      : (B,)   float64  [N/m] normal and shear stiffness, Eq. (6)
-    eta_n, eta_s  : (B,)   float64  [N s/m] dashpots from the damping ratio
+    k_n           : (B,)   float64  [N/m] normal stiffness, Eq. (6); the shear
+                                    stiffness is ``bonds.shear_ratio`` k_n
+    eta_n         : (B,)   float64  [N s/m] normal dashpot from the damping
+                                    ratio; the shear one is sqrt(shear_ratio) eta_n
     limit         : (B,)   float64  [-] tensile strain (d - L0)/L0 at scission
     cohesion      : (B,)   float64  [N] F_a of Eq. (5)
     shear         : (B, 3) float64  [m] accumulated shear displacement u_s
@@ -66,9 +68,7 @@ class BondState:
     j: NDArray[np.int32]
     rest_length: NDArray[np.float64]
     k_n: NDArray[np.float64]
-    k_s: NDArray[np.float64]
     eta_n: NDArray[np.float64]
-    eta_s: NDArray[np.float64]
     limit: NDArray[np.float64]
     cohesion: NDArray[np.float64]
     shear: NDArray[np.float64]

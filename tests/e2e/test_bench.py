@@ -65,8 +65,10 @@ def test_every_size_has_positive_finite_figures(bench):
         assert set(s["threads"]) == {"1", "2"}
         for run in s["threads"].values():
             assert positive(run["particle_steps_per_s"]) and positive(run["seconds"])
-        for key in ("bonds_per_particle", "neighbours_per_particle", "speedup"):
+        for key in ("bonds_per_particle", "speedup"):
             assert positive(s[key]), key
+        # Verlet rows hold only never-bonded pairs: none in an intact slab
+        assert s["neighbours_per_particle"] == 0.0
         assert MEMORY_KEYS <= set(s["memory"])
         mem = s["memory"]
         assert positive(mem["arrays_bytes_per_particle"])
@@ -90,7 +92,7 @@ def test_start_up_compile_and_default_scene_are_measured(bench):
     bd = bench["breakdown"]
     assert bd["n"] == 6_000
     for t in ("1", "2"):
-        for name in ("bond_pass", "particle_pass", "integrate", "build_neighbours"):
+        for name in ("pair_pass", "finish_pass", "build_neighbours"):
             assert positive(bd[t][name]), (t, name)
 
 

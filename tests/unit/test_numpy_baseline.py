@@ -77,7 +77,7 @@ def test_numpy_step_follows_the_kernels(nb, shake, cut, steps):
         a, b = engine.arrays, base.a
         for key in ("x", "v", "omega", "roof_spring", "ground_spring", "shear"):
             np.testing.assert_allclose(b[key], a[key], rtol=0, atol=1e-9, err_msg=key)
-        for key in ("intact", "roof_stuck", "roof_face", "nl_ptr", "nl_j", "nl_bond"):
+        for key in ("intact", "roof_stuck", "roof_face", "nl_ptr", "nl_j"):
             np.testing.assert_array_equal(b[key], a[key], err_msg=key)
         np.testing.assert_allclose(b["nl_hist"], a["nl_hist"], rtol=0, atol=1e-9)
     assert base.rebuilds == engine.rebuilds
@@ -90,13 +90,16 @@ def test_the_checks_above_see_every_term(nb):
     n_bonds = int(scene.bonds.intact.sum())
     engine = Engine.from_scene(scene, DT)
     base = nb.NumpyStep.from_engine(engine)
-    hist_seen = ground_seen = False
+    hist_seen = broken_hist_seen = ground_seen = False
     for _ in range(30):
         base.advance(10)
-        hist_seen |= bool(np.abs(base.a["nl_hist"]).max() > 0)
-        ground_seen |= bool(np.abs(base.a["ground_spring"]).max() > 0)
+        a = base.a
+        hist_seen |= bool(np.abs(a["nl_hist"]).max(initial=0.0) > 0)
+        broken = ~a["intact"]
+        broken_hist_seen |= bool(np.abs(a["shear"][broken]).max(initial=0.0) > 0)
+        ground_seen |= bool(np.abs(a["ground_spring"]).max() > 0)
     a = base.a
     assert a["intact"].sum() < n_bonds
     assert (a["roof_stuck"] == 0).any() and (a["roof_face"] >= 0).any()
-    assert ground_seen and hist_seen
+    assert ground_seen and hist_seen and broken_hist_seen
     assert base.rebuilds > 0

@@ -41,3 +41,8 @@ def lattice_block(nx: int, ny: int, nz: int, r: float, centre) -> np.ndarray:
     )
     g -= g.mean(axis=0)
     return np.asarray(centre, float) + 2.0 * r * g
+
+
+def shear_stiffness(eng: Engine) -> np.ndarray:
+    """k_s of every bond: the kernels derive it as ``bonds.shear_ratio`` k_n."""
+    return eng.scene.scenario.bonds.shear_ratio * eng.arrays["k_n"]

@@ -7,9 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from conftest import make_engine
+from conftest import make_engine, shear_stiffness
 from snowslide.config import Scenario
-from snowslide.physics.bonds import bond_stiffness, breaks_in_shear, breaks_in_tension
+from snowslide.kernels.forces import turn_into_plane
+from snowslide.physics.bonds import (
+    bond_stiffness,
+    breaks_in_shear,
+    breaks_in_shear_squared,
+    breaks_in_tension,
+)
 
 R = 0.03
 FAR = np.array([0.0, 20.0, 50.0])  # far from roof and ground [m]
@@ -87,11 +93,11 @@ def test_bond_breaks_in_shear_exactly_when_eq5_is_violated():
         if not eng.arrays["intact"][0]:
             broke = True
             break
-        fs = eng.arrays["k_s"][0] * np.linalg.norm(eng.arrays["shear"][0])
+        fs = shear_stiffness(eng)[0] * np.linalg.norm(eng.arrays["shear"][0])
         assert fs <= f_a * (1 + 1e-12)
     assert broke
     # the step that broke it took k_s |u_s| past F_a (normal force is tensile here)
-    k_s = eng.arrays["k_s"][0]
+    k_s = shear_stiffness(eng)[0]
     assert k_s * np.linalg.norm(u_before) <= f_a * (1 + 1e-12)
 
 
@@ -103,6 +109,26 @@ def test_eq5_counts_only_compression(fn, lam, broken):
     # |F_s| = 5 N against F_a = 1 N + lambda |F_n| when compressive
     assert breaks_in_shear(5.0, fn, 1.0, lam) == broken
     assert breaks_in_shear.py_func(5.0, fn, 1.0, lam) == broken
+    # the kernels' form compares squares: the same verdict
+    assert breaks_in_shear_squared(25.0, fn, 1.0, lam) == broken
+
+
+@pytest.mark.parametrize("angle", [1e-6, 1e-3, 0.3, 1.2])
+def test_shear_spring_turns_into_the_new_plane_at_its_length(angle):
+    """The spring, tangent to the old normal, ends tangent to the new one (the
+    bond turned by ``angle``) with its length kept: the series branch for
+    small turns (q < 1e-4) and the exact one beyond, to rounding."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        n_old = rng.normal(size=3)
+        n_old /= np.linalg.norm(n_old)
+        u = np.cross(n_old, rng.normal(size=3)) * 1e-4  # tangent, ~0.1 mm
+        axis = np.cross(n_old, rng.normal(size=3))
+        axis /= np.linalg.norm(axis)
+        n = n_old * math.cos(angle) + np.cross(axis, n_old) * math.sin(angle)
+        t = np.array(turn_into_plane(*u, *n))
+        assert abs(t @ n) <= 1e-12 * np.linalg.norm(u)
+        assert np.linalg.norm(t) == pytest.approx(np.linalg.norm(u), rel=1e-12)
 
 
 def test_tension_threshold_is_strict():
@@ -130,7 +156,7 @@ def test_bonds_built_with_eq6_and_shear_ratio():
     )
     k_ij = 2.0e4 / (0.2 + 1.0) * (1.0 - 0.075)
     assert eng.arrays["k_n"][0] == pytest.approx(k_ij, rel=1e-12)
-    assert eng.arrays["k_s"][0] == pytest.approx(0.4 * k_ij, rel=1e-12)
+    assert shear_stiffness(eng)[0] == pytest.approx(0.4 * k_ij, rel=1e-12)
 
 
 def test_broken_pair_never_bonds_again_and_repels_by_contact():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import G, lattice_block, make_engine
+from conftest import G, lattice_block, make_engine, shear_stiffness
 from snowslide.config import Scenario
 
 R = 0.03
@@ -30,7 +30,7 @@ def energies(eng):
     ke += 0.5 * np.sum(a["inertia"] * np.sum(a["omega"] ** 2, axis=1))
     d = np.linalg.norm(a["x"][a["bond_j"]] - a["x"][a["bond_i"]], axis=1)
     elastic = 0.5 * np.sum(a["k_n"] * (d - a["rest_length"]) ** 2)
-    elastic += 0.5 * np.sum(a["k_s"] * np.sum(a["shear"] ** 2, axis=1))
+    elastic += 0.5 * np.sum(shear_stiffness(eng) * np.sum(a["shear"] ** 2, axis=1))
     pe = np.sum(a["mass"] * G * a["x"][:, 2])
     return ke + elastic + pe, ke
 
@@ -79,5 +79,5 @@ def test_rigid_rotation_produces_no_bond_force():
     eng.advance(1)
     a = eng.arrays
     scale = a["k_n"].max() * R  # a force of 1 r of stretch
-    assert np.abs(a["bond_force"]).max() < 1e-9 * scale
+    assert np.abs(a["force_j"]).max() < 1e-9 * scale
     assert np.abs(a["shear"]).max() < 1e-12

@@ -23,8 +23,7 @@ G = 9.81  # [m/s^2]
 STEPS, CHUNKS = 6000, 12  # ~0.2-0.6 s simulated; KE checked every 500 steps
 
 STATE = (
-    "x v omega force torque roof_spring ground_spring x_ref shear bond_force "
-    "torque_i torque_j"
+    "x v omega force torque roof_spring ground_spring x_ref shear force_j torque_j"
 ).split()
 
 

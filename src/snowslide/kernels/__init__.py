@@ -6,7 +6,7 @@ fresh machine has: TBB is usually missing), else the built-in workqueue.
 
 import numba
 
-from snowslide import _jitcache  # noqa: F401  (before any @njit(cache=True))
+from snowslide import _jitcache  # noqa: F401  (before any @njit)
 
 
 def _pick_threading_layer() -> str:

@@ -4,9 +4,10 @@ Cells have edge ``2 r_max + skin``; cell coordinates are hashed into a table
 of a power of two >= 2 N buckets, so memory stays O(N) however far particles
 fly. A bucket shared by two nearby cells is visited once (duplicates are
 skipped); particles of far cells that hash to the same bucket are removed by
-the distance test. Lists are full (each pair appears in both rows), rows are
-sorted by neighbour index, so every row is written by one thread and the
-result is the same for any thread count.
+the distance test. Lists hold only pairs never bonded (a bonded pair, intact or
+broken, interacts through its bond's slot), are full (each pair appears in both
+rows) and sorted by neighbour index, so every row is written by one thread and
+the result is the same for any thread count.
 """
 
 from __future__ import annotations
@@ -16,14 +17,16 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from snowslide._jitcache import JIT, JIT_INLINE
 
-@njit(cache=True)
+
+@njit(**JIT_INLINE)
 def _hash(cx, cy, cz, mask):
     h = (cx * 73856093) ^ (cy * 19349663) ^ (cz * 83492791)
     return h & mask
 
 
-@njit(cache=True)
+@njit(**JIT)
 def bin_particles(x, cell, mask):
     """Counting sort of particles into hash buckets.
 
@@ -52,7 +55,7 @@ def bin_particles(x, cell, mask):
     return count, order
 
 
-@njit(cache=True)
+@njit(**JIT)
 def _buckets_around(x, i, cell, mask, out):
     """The distinct buckets of the 27 cells around particle i; returns their count."""
     cx = int(math.floor(x[i, 0] / cell))
@@ -74,31 +77,7 @@ def _buckets_around(x, i, cell, mask, out):
     return m
 
 
-@njit(cache=True)
-def _scan_row(x, radius, skin, i, cell, mask, start, order, row):
-    """Neighbours of i within r_i + r_j + skin, written to ``row``; returns count."""
-    buckets = np.empty(27, dtype=np.int64)
-    nbk = _buckets_around(x, i, cell, mask, buckets)
-    c = 0
-    for q in range(nbk):
-        b = buckets[q]
-        for p in range(start[b], start[b + 1]):
-            j = order[p]
-            if j == i:
-                continue
-            reach = radius[i] + radius[j] + skin
-            d2 = 0.0
-            for a in range(3):
-                t = x[j, a] - x[i, a]
-                d2 += t * t
-            if d2 < reach * reach:
-                if c < row.shape[0]:
-                    row[c] = j
-                c += 1
-    return c
-
-
-@njit(cache=True)
+@njit(**JIT)
 def _sort_small(a, n):
     for p in range(1, n):
         v = a[p]
@@ -109,7 +88,7 @@ def _sort_small(a, n):
         a[q + 1] = v
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def _find(sorted_keys, lo, hi, key):
     """Index of ``key`` in sorted_keys[lo:hi], or -1."""
     end = hi
@@ -124,19 +103,52 @@ def _find(sorted_keys, lo, hi, key):
     return -1
 
 
-@njit(cache=True, parallel=True)
-def build_neighbours(
-    x, radius, skin, inc_ptr, inc_other, inc_bond, old_ptr, old_j, old_hist
-):
-    """Verlet lists of all pairs within r_i + r_j + skin, with contact history.
+@njit(**JIT_INLINE)
+def _bonded(i, j, bond_ptr, bond_j):
+    """Whether a bond (intact or broken) joins i and j; bonds sorted by (i, j)."""
+    a, c = np.int64(i), np.int64(j)  # a prange index may be unsigned
+    lo, hi = (a, c) if a < c else (c, a)
+    return _find(bond_j, bond_ptr[lo], bond_ptr[lo + 1], hi) >= 0
 
-    x, radius          : (N, 3), (N,) float64 [m]
-    skin               : float [m]
-    inc_ptr/other/bond : CSR of each particle's bonds, sorted by the other particle
-    old_ptr/j/hist     : the previous lists; tangential springs of pairs that
-                         persist are carried over, new pairs start at zero
-    Returns (ptr, nbr, bond, hist): CSR rows sorted by neighbour; bond[p] is the
-    bond joining the pair or -1; hist[p] is (3,) the pair's tangential spring.
+
+@njit(**JIT)
+def _scan_row(x, radius, skin, i, cell, mask, start, order, bond_ptr, bond_j, row):
+    """Unbonded neighbours of i within r_i + r_j + skin, written to ``row``;
+    returns their count."""
+    buckets = np.empty(27, dtype=np.int64)
+    nbk = _buckets_around(x, i, cell, mask, buckets)
+    c = 0
+    for q in range(nbk):
+        b = buckets[q]
+        for p in range(start[b], start[b + 1]):
+            j = order[p]
+            if j == i:
+                continue
+            reach = radius[i] + radius[j] + skin
+            d2 = 0.0
+            for a in range(3):
+                t = x[j, a] - x[i, a]
+                d2 += t * t
+            if d2 < reach * reach and not _bonded(i, j, bond_ptr, bond_j):
+                if c < row.shape[0]:
+                    row[c] = j
+                c += 1
+    return c
+
+
+@njit(**JIT, parallel=True)
+def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist):
+    """Verlet lists of the unbonded pairs within r_i + r_j + skin, with history.
+
+    x, radius        : (N, 3), (N,) float64 [m]
+    skin             : float [m]
+    bond_ptr, bond_j : the bonds, sorted by (i, j): i's are bond_ptr[i]:[i + 1].
+                       A bonded pair, intact or broken, interacts through its
+                       bond's slot (kernels.forces) and is left out here.
+    old_ptr/j/hist   : the previous lists; tangential springs of pairs that
+                       persist are carried over, new pairs start at zero
+    Returns (ptr, nbr, hist): CSR rows sorted by neighbour; hist[p] is (3,) the
+    pair's tangential spring.
     """
     n = x.shape[0]
     rmax = 0.0
@@ -151,24 +163,22 @@ def build_neighbours(
     counts = np.zeros(n + 1, dtype=np.int64)
     probe = np.empty(0, dtype=np.int32)
     for i in prange(n):
-        counts[i + 1] = _scan_row(x, radius, skin, i, cell, mask, start, order, probe)
+        counts[i + 1] = _scan_row(
+            x, radius, skin, i, cell, mask, start, order, bond_ptr, bond_j, probe
+        )
     for i in range(n):
         counts[i + 1] += counts[i]
     total = counts[n]
     nbr = np.empty(total, dtype=np.int32)
-    bond = np.empty(total, dtype=np.int32)
     hist = np.zeros((total, 3), dtype=np.float64)
     for i in prange(n):
         lo, hi = counts[i], counts[i + 1]
         row = nbr[lo:hi]
-        _scan_row(x, radius, skin, i, cell, mask, start, order, row)
+        _scan_row(x, radius, skin, i, cell, mask, start, order, bond_ptr, bond_j, row)
         _sort_small(row, hi - lo)
         for p in range(lo, hi):
-            j = nbr[p]
-            q = _find(inc_other, inc_ptr[i], inc_ptr[i + 1], j)
-            bond[p] = inc_bond[q] if q >= 0 else -1
-            q = _find(old_j, old_ptr[i], old_ptr[i + 1], j)
+            q = _find(old_j, old_ptr[i], old_ptr[i + 1], nbr[p])
             if q >= 0:
                 for a in range(3):
                     hist[p, a] = old_hist[q, a]
-    return counts, nbr, bond, hist
+    return counts, nbr, hist

@@ -1,7 +1,9 @@
 """The step loop in compiled code: many steps per call (DESIGN §7).
 
-Scalars travel in one ``params`` array indexed by the ``P_*`` constants below,
-so that the kernels' signatures stay short and equal for every caller.
+Two parallel passes per step: :func:`kernels.forces.pair_pass` (gravity, the
+bonds each particle owns, its Verlet contacts) and :func:`finish_pass` (the
+bonds of which it is the far end, roof, ground, integration). Scalars travel
+in one ``params`` array indexed by the ``P_*`` constants of kernels.params.
 """
 
 from __future__ import annotations
@@ -11,83 +13,86 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from snowslide.kernels.forces import bond_pass, contact_row, gather_bonds
+from snowslide._jitcache import JIT
+from snowslide.kernels.forces import pair_pass
 from snowslide.kernels.grid import build_neighbours
+from snowslide.kernels.params import (  # noqa: F401  (re-exported for callers)
+    N_PARAMS,
+    P_CK,
+    P_CKT,
+    P_CMU,
+    P_CZETA,
+    P_DT,
+    P_GK,
+    P_GMU,
+    P_GZ,
+    P_GZETA,
+    P_LAMBDA,
+    P_MUK,
+    P_MUS,
+    P_RK,
+    P_RKT,
+    P_RZETA,
+    P_SHEAR_RATIO,
+    P_SKIN,
+)
 from snowslide.kernels.surfaces import ground_contact, roof_contact
-
-P_DT, P_GZ, P_LAMBDA = 0, 1, 2
-P_CK, P_CZETA, P_CMU, P_CKT = 3, 4, 5, 6
-P_RK, P_RZETA, P_RKT, P_MUS, P_MUK = 7, 8, 9, 10, 11
-P_GK, P_GZETA, P_GMU = 12, 13, 14
-P_SKIN = 15
-N_PARAMS = 16
 
 STATUS_OK, STATUS_NONFINITE = 0, 1
 
 
-@njit(cache=True, parallel=True)
-def particle_pass(
+@njit(**JIT, parallel=True)
+def finish_pass(
     params,
-    x,
-    v,
-    omega,
-    radius,
+    limit2,
     mass,
+    inertia,
+    radius,
     adhesion,
-    inc_ptr,
-    inc_bond,
-    bond_i,
-    bond_force,
-    torque_i,
+    in_ptr,
+    in_bond,
+    force_j,
     torque_j,
-    intact,
-    nl_ptr,
-    nl_j,
-    nl_bond,
     origin,
     up,
     across,
     normal,
     length,
     width,
-    # outputs
-    nl_hist,
+    x_ref,
+    # in/out
+    force,
+    torque,
     roof_spring,
     roof_stuck,
     roof_face,
     ground_spring,
-    force,
-    torque,
+    x,
+    v,
+    omega,
 ):
-    """Force and torque on every particle: gravity, bonds, contacts, roof, ground."""
+    """Pass 2: gather, roof, ground, then semi-implicit (symplectic) Euler.
+
+    Adds to each particle's pass-1 force the bonds it is the j end of (through
+    the CSR ``in_ptr``/``in_bond``), the roof and the ground, and moves it: it
+    reads only its own state and the bond slots, so it updates x, v, omega in
+    place. Returns (non-finite count, count moved more than sqrt(limit2) since
+    the last neighbour build).
+    """
     dt = params[P_DT]
+    bad = 0
+    moved = 0
     for i in prange(x.shape[0]):
         f = force[i]  # row views: accumulate in place, no allocation per particle
         t = torque[i]
-        f[0] = f[1] = 0.0
-        f[2] = mass[i] * params[P_GZ]
-        t[0] = t[1] = t[2] = 0.0
-        gather_bonds(i, inc_ptr, inc_bond, bond_i, bond_force, torque_i, torque_j, f, t)
-        contact_row(
-            i,
-            x,
-            v,
-            omega,
-            radius,
-            mass,
-            nl_ptr,
-            nl_j,
-            nl_bond,
-            intact,
-            params[P_CK],
-            params[P_CZETA],
-            params[P_CMU],
-            params[P_CKT],
-            dt,
-            nl_hist,
-            f,
-            t,
-        )
+        for q in range(in_ptr[i], in_ptr[i + 1]):
+            b = in_bond[q]
+            f[0] += force_j[b, 0]
+            f[1] += force_j[b, 1]
+            f[2] += force_j[b, 2]
+            t[0] += torque_j[b, 0]
+            t[1] += torque_j[b, 1]
+            t[2] += torque_j[b, 2]
         roof_contact(
             i,
             x,
@@ -125,42 +130,21 @@ def particle_pass(
             ground_spring,
             f,
         )
-
-
-@njit(cache=True, parallel=True)
-def integrate(
-    dt,
-    mass,
-    inertia,
-    force,
-    torque,
-    x_ref,
-    # outputs
-    x,
-    v,
-    omega,
-    disp2,
-):
-    """Semi-implicit (symplectic) Euler; returns the count of non-finite particles.
-
-    disp2 : (N,) squared displacement since the last neighbour build [m^2]
-    """
-    bad = 0
-    for i in prange(x.shape[0]):
         d2 = 0.0
         for a in range(3):
-            v[i, a] += force[i, a] / mass[i] * dt
+            v[i, a] += f[a] / mass[i] * dt
             x[i, a] += v[i, a] * dt
-            omega[i, a] += torque[i, a] / inertia[i] * dt
+            omega[i, a] += t[a] / inertia[i] * dt
             e = x[i, a] - x_ref[i, a]
             d2 += e * e
-        disp2[i] = d2
         if not (math.isfinite(d2) and math.isfinite(v[i, 0] + v[i, 1] + v[i, 2])):
             bad += 1
-    return bad
+        elif d2 > limit2:
+            moved += 1
+    return bad, moved
 
 
-@njit(cache=True)
+@njit(**JIT)
 def advance(
     n_steps,
     params,
@@ -178,24 +162,19 @@ def advance(
     force,
     torque,
     x_ref,
-    disp2,
-    bond_i,
+    bond_ptr,
     bond_j,
     rest_length,
     k_n,
-    k_s,
     eta_n,
-    eta_s,
     limit,
     cohesion,
     shear,
     intact,
-    bond_force,
-    torque_i,
+    force_j,
     torque_j,
-    inc_ptr,
-    inc_other,
-    inc_bond,
+    in_ptr,
+    in_bond,
     origin,
     up,
     across,
@@ -204,94 +183,98 @@ def advance(
     width,
     nl_ptr,
     nl_j,
-    nl_bond,
     nl_hist,
 ):
     """Run up to ``n_steps`` steps, rebuilding the Verlet lists when needed.
 
     Stops early when a particle goes non-finite. Returns (steps, status,
-    rebuilds, nl_ptr, nl_j, nl_bond, nl_hist): the lists may be new arrays.
+    rebuilds, nl_ptr, nl_j, nl_hist): the lists may be new arrays.
     """
-    dt = params[P_DT]
     skin = params[P_SKIN]
     limit2 = 0.25 * skin * skin  # rebuild at half the skin
     rebuilds = 0
     for s in range(n_steps):
-        bond_pass(
-            x,
-            v,
-            omega,
-            radius,
-            bond_i,
-            bond_j,
-            rest_length,
-            k_n,
-            k_s,
-            eta_n,
-            eta_s,
-            limit,
-            cohesion,
-            params[P_LAMBDA],
-            dt,
-            shear,
-            intact,
-            bond_force,
-            torque_i,
-            torque_j,
-        )
-        particle_pass(
+        pair_pass(
             params,
             x,
             v,
             omega,
             radius,
             mass,
-            adhesion,
-            inc_ptr,
-            inc_bond,
-            bond_i,
-            bond_force,
-            torque_i,
-            torque_j,
-            intact,
+            bond_ptr,
+            bond_j,
+            rest_length,
+            k_n,
+            eta_n,
+            limit,
+            cohesion,
             nl_ptr,
             nl_j,
-            nl_bond,
+            shear,
+            intact,
+            nl_hist,
+            force,
+            torque,
+            force_j,
+            torque_j,
+        )
+        bad, moved = finish_pass(
+            params,
+            limit2,
+            mass,
+            inertia,
+            radius,
+            adhesion,
+            in_ptr,
+            in_bond,
+            force_j,
+            torque_j,
             origin,
             up,
             across,
             normal,
             length,
             width,
-            nl_hist,
+            x_ref,
+            force,
+            torque,
             roof_spring,
             roof_stuck,
             roof_face,
             ground_spring,
-            force,
-            torque,
+            x,
+            v,
+            omega,
         )
-        bad = integrate(dt, mass, inertia, force, torque, x_ref, x, v, omega, disp2)
         if bad > 0:
-            return s + 1, STATUS_NONFINITE, rebuilds, nl_ptr, nl_j, nl_bond, nl_hist
-        worst = 0.0
-        for i in range(x.shape[0]):
-            worst = max(worst, disp2[i])
-        if worst > limit2:
-            nl_ptr, nl_j, nl_bond, nl_hist = build_neighbours(
-                x, radius, skin, inc_ptr, inc_other, inc_bond, nl_ptr, nl_j, nl_hist
+            return s + 1, STATUS_NONFINITE, rebuilds, nl_ptr, nl_j, nl_hist
+        if moved > 0:
+            nl_ptr, nl_j, nl_hist = build_neighbours(
+                x, radius, skin, bond_ptr, bond_j, nl_ptr, nl_j, nl_hist
             )
             x_ref[:] = x
             rebuilds += 1
-    return n_steps, STATUS_OK, rebuilds, nl_ptr, nl_j, nl_bond, nl_hist
+    return n_steps, STATUS_OK, rebuilds, nl_ptr, nl_j, nl_hist
 
 
-def incidence(n: int, bond_i: np.ndarray, bond_j: np.ndarray):
-    """CSR of each particle's bonds sorted by the other particle: (ptr, other, bond)."""
-    ends = np.concatenate([bond_i, bond_j])
-    other = np.concatenate([bond_j, bond_i])
-    ids = np.concatenate([np.arange(len(bond_i)), np.arange(len(bond_i))])
-    order = np.lexsort((other, ends))
-    ptr = np.zeros(n + 1, dtype=np.int64)
-    np.add.at(ptr, ends + 1, 1)
-    return (np.cumsum(ptr), other[order].astype(np.int32), ids[order].astype(np.int32))
+def bond_layout(n: int, bond_i: np.ndarray, bond_j: np.ndarray):
+    """The bond tables of the passes: (bond_ptr, in_ptr, in_bond).
+
+    Bonds must be sorted by (i, j) with i < j (``scene.build_bonds`` makes them
+    so): particle i owns bonds ``bond_ptr[i]:bond_ptr[i + 1]``, and
+    ``in_bond[in_ptr[j]:in_ptr[j + 1]]`` are the bonds whose end j it is, in
+    bond order.
+    """
+    i = np.asarray(bond_i, dtype=np.int64)
+    j = np.asarray(bond_j, dtype=np.int64)
+    if len(i) and not (
+        np.all(i < j)
+        and np.all((i[1:] > i[:-1]) | ((i[1:] == i[:-1]) & (j[1:] > j[:-1])))
+    ):
+        raise ValueError("bonds must be sorted by (i, j), unique, with i < j")
+    bond_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(i, minlength=n), out=bond_ptr[1:])
+    in_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(j, minlength=n), out=in_ptr[1:])
+    in_bond = np.argsort(j, kind="stable").astype(np.int32)
+    return bond_ptr, in_ptr, in_bond

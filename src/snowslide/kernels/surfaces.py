@@ -6,13 +6,14 @@ import math
 
 from numba import njit
 
+from snowslide._jitcache import JIT_INLINE
 from snowslide.physics.contact import contact_normal_force
 from snowslide.physics.friction import capped_spring
 from snowslide.physics.ground import ground_normal_force
 from snowslide.physics.roof import friction_cap
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def roof_face_under(x, i, r, origin, up, across, normal, length, width):
     """(face, height) of the face particle i touches (centre over it, |h| < r)."""
     best, best_h = -1, 0.0
@@ -29,7 +30,7 @@ def roof_face_under(x, i, r, origin, up, across, normal, length, width):
     return best, best_h
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def roof_contact(
     i,
     x,
@@ -95,7 +96,7 @@ def roof_contact(
     f[2] += fn * n2 + ft[2]
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def ground_contact(
     i,
     x,

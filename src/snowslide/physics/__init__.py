@@ -1,3 +1,3 @@
 """The physics as small compiled laws, one equation each (STYLE §5)."""
 
-from snowslide import _jitcache  # noqa: F401  (before any @njit(cache=True))
+from snowslide import _jitcache  # noqa: F401  (before any @njit)

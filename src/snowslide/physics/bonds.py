@@ -11,16 +11,18 @@ from __future__ import annotations
 
 from numba import njit
 
+from snowslide._jitcache import JIT_INLINE
+
 WATER_ICE_DENSITY = 917.0  # [kg/m^3] density of ice, the strength laws' scale
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def bond_forms(d, r_i, r_j, c):
     """Eq. (4): particles at distance ``d`` [m] bond iff ``d <= c (r_i + r_j)``."""
     return d <= c * (r_i + r_j)
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def bond_stiffness(k, rho_i, rho_j, w_i, w_j):
     """Eq. (6): spring constant of a bond [N/m].
 
@@ -32,14 +34,14 @@ def bond_stiffness(k, rho_i, rho_j, w_i, w_j):
     return k / (rho_gcc_diff + 1.0) * (1.0 - 0.5 * (w_i + w_j))
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def damping_coefficient(zeta, m_i, m_j, k):
     """Dashpot [N s/m] of damping ratio ``zeta`` on the pair's reduced mass."""
     m_eff = m_i * m_j / (m_i + m_j)
     return 2.0 * zeta * (m_eff * k) ** 0.5  # ** keeps the body valid on arrays
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def bond_normal_force(stretch, stretch_rate, k_n, eta_n):
     """Eq. (2): normal bond force [N]; > 0 in tension (pulls i toward j).
 
@@ -49,13 +51,13 @@ def bond_normal_force(stretch, stretch_rate, k_n, eta_n):
     return k_n * stretch + eta_n * stretch_rate
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def breaks_in_tension(stretch, rest_length, limit):
     """Elastic limit: the bond breaks when (d - L0) / L0 > ``limit``."""
     return stretch > limit * rest_length
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def breaks_in_shear(shear_force, normal_force, cohesion, lam):
     """Eq. (5): ``|F_s| > F_a + lambda F_n_c``; F_n_c = compressive part of F_n.
 
@@ -64,6 +66,18 @@ def breaks_in_shear(shear_force, normal_force, cohesion, lam):
     """
     compressive = -normal_force if normal_force < 0.0 else 0.0
     return shear_force > cohesion + lam * compressive
+
+
+@njit(**JIT_INLINE)
+def breaks_in_shear_squared(shear_force_squared, normal_force, cohesion, lam):
+    """Eq. (5) on the squared shear force: the kernels' form, without a sqrt.
+
+    Both sides of (5) are >= 0, so |F_s|^2 > (F_a + lambda F_n_c)^2 is the same
+    test as :func:`breaks_in_shear`.
+    """
+    compressive = -normal_force if normal_force < 0.0 else 0.0
+    cap = cohesion + lam * compressive
+    return shear_force_squared > cap * cap
 
 
 def sigrist_tensile_strength(rho):

@@ -6,8 +6,10 @@ import math
 
 from numba import njit
 
+from snowslide._jitcache import JIT_INLINE
 
-@njit(cache=True)
+
+@njit(**JIT_INLINE)
 def restitution_damping_ratio(e):
     """Damping ratio of a linear spring-dashpot whose restitution is ``e``.
 
@@ -18,7 +20,7 @@ def restitution_damping_ratio(e):
     return -le / math.sqrt(math.pi * math.pi + le * le)
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def contact_normal_force(overlap, overlap_rate, k, eta):
     """Repulsive normal force [N] of a spring-dashpot contact, never attractive.
 

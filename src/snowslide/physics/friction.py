@@ -11,8 +11,10 @@ from __future__ import annotations
 
 from numba import njit
 
+from snowslide._jitcache import JIT_INLINE
 
-@njit(cache=True)
+
+@njit(**JIT_INLINE)
 def capped_spring(u0, u1, u2, w0, w1, w2, dt, k_t, eta_t, cap):
     """One step of a Coulomb-capped tangential spring-dashpot.
 

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from numba import njit
 
+from snowslide._jitcache import JIT_INLINE
 
-@njit(cache=True)
+
+@njit(**JIT_INLINE)
 def ground_normal_force(z, vz, r, k, eta):
     """Normal force [N] of the ground on a particle at height ``z`` [m].
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from snowslide._jitcache import JIT_INLINE
+
 
 def paper_adhesion_stress(w):
     """Eq. (10) read as an adhesive shear stress [Pa] (DESIGN §4).
@@ -20,7 +22,7 @@ def adhesion_force(stress, radius):
     return np.asarray(stress, dtype=np.float64) * np.pi * np.asarray(radius) ** 2
 
 
-@njit(cache=True)
+@njit(**JIT_INLINE)
 def friction_cap(normal, mu_s, mu_k, adhesion, stuck):
     """Largest roof shear force [N], the resistance of Eqs. (7)-(9).
 

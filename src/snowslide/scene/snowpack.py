@@ -176,10 +176,8 @@ def build_bonds(
         b.stiffness, p.density[i], p.density[j], p.moisture[i], p.moisture[j]
     )
     k_n = k_ij * (1.0 + b.randomness * rng.uniform(-1.0, 1.0, size=nb))
-    k_s = b.shear_ratio * k_n
     m_i, m_j = p.mass[i], p.mass[j]
     eta_n = damping_coefficient.py_func(b.damping_ratio, m_i, m_j, k_n)
-    eta_s = eta_n * math.sqrt(b.shear_ratio)
     rho = 0.5 * (p.density[i] + p.density[j])
     area = (p.radius[i] + p.radius[j]) ** 2  # (2 r)^2 for equal radii
     weaken = k_n / b.stiffness
@@ -204,9 +202,7 @@ def build_bonds(
         j=j,
         rest_length=d,
         k_n=k_n,
-        k_s=k_s,
         eta_n=eta_n,
-        eta_s=eta_s,
         limit=limit,
         cohesion=cohesion,
         shear=np.zeros((nb, 3)),
