@@ -85,11 +85,17 @@ class NumpyStep:
         skin = self.p[ks.P_SKIN]
         for _ in range(n_steps):
             force, torque = self.forces()
-            bad, disp2 = self.integrate(force, torque)
+            bad, e = self.integrate(force, torque)
             if bad > 0:
                 return ks.STATUS_NONFINITE
-            if disp2.max(initial=0.0) > 0.25 * skin * skin:
+            # moved: the displacement since the rebuild less the shift c (the
+            # middle of the previous step's displacement box) past half the skin
+            if _dot(e - self.a["shift"], e - self.a["shift"]).max(
+                initial=0.0
+            ) > 0.25 * (skin * skin):
                 self.rebuild()
+            elif len(e):
+                self.a["shift"][...] = 0.5 * (e.min(axis=0) + e.max(axis=0))
         return ks.STATUS_OK
 
     def forces(self) -> tuple[np.ndarray, np.ndarray]:
@@ -284,7 +290,7 @@ class NumpyStep:
         np.add.at(force, s, ft)
 
     def integrate(self, force: np.ndarray, torque: np.ndarray):
-        """Symplectic Euler; returns (count of non-finite particles, squared
+        """Symplectic Euler; returns (count of non-finite particles,
         displacements since the last rebuild)."""
         a, dt = self.a, self.p[ks.P_DT]
         a["force"][...] = force
@@ -293,9 +299,8 @@ class NumpyStep:
         a["x"] += a["v"] * dt
         a["omega"] += torque / a["inertia"][:, None] * dt
         e = a["x"] - a["x_ref"]
-        disp2 = _dot(e, e)
-        ok = np.isfinite(disp2) & np.isfinite(a["v"].sum(axis=1))
-        return int((~ok).sum()), disp2
+        ok = np.isfinite(_dot(e, e)) & np.isfinite(a["v"].sum(axis=1))
+        return int((~ok).sum()), e
 
     def rebuild(self) -> None:
         """Full Verlet rows of the never-bonded pairs within r_i + r_j + skin,
@@ -327,6 +332,7 @@ class NumpyStep:
         hist[slot >= 0] = a["nl_hist"][slot[slot >= 0]]
         a["nl_ptr"], a["nl_j"], a["nl_hist"] = ptr, cols.astype(np.int32), hist
         a["x_ref"][...] = x
+        a["shift"][...] = 0.0
         self.rebuilds += 1
         self._rows()
 

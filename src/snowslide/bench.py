@@ -330,6 +330,7 @@ def _rebuild_now(engine) -> None:
     a = engine.arrays
     a["nl_ptr"], a["nl_j"], a["nl_hist"] = fn(*_kernel_args(fn, engine))
     a["x_ref"][...] = a["x"]
+    a["shift"][...] = 0.0
 
 
 def _warm_interpreter() -> None:
@@ -442,31 +443,34 @@ def breakdown(engine, threads, reps: int, rounds: int = 3) -> dict[str, Any]:
     """Seconds per call of each kernel pass called alone from Python, and of one
     ``advance`` step, per thread count: the best of ``rounds`` rounds of ``reps``
     calls each, the passes and ``advance`` interleaved so that a busy spell of
-    the machine does not land on one of them. ``rest`` is what an ``advance``
-    step spends outside the three per-step passes (the serial displacement
-    check, rebuilds if any)."""
+    the machine does not land on one of them, each timing from the same state
+    (a pass called alone repeats on its own output: finish_pass would add the
+    bond slots to the force again). ``rest`` is what an ``advance`` step spends
+    outside the per-step passes (the rebuild check, rebuilds if any)."""
     n = engine.scene.particles.n
     out: dict[str, Any] = {"n": n, "reps": reps, "rounds": rounds}
+    snap, step0, reb0 = _snapshot(engine), engine.step, engine.rebuilds
     for t in threads:
         _set_threads(t)
         row: dict[str, Any] = {}
-        calls: dict[str, Callable[[], Any]] = {}
+        calls: dict[str, Callable[..., Any]] = {}
         for name, fn in _passes().items():
             try:
-                args = _kernel_args(fn, engine)
-                fn(*args)
-                calls[name] = lambda fn=fn, args=args: fn(*args)
+                fn(*_kernel_args(fn, engine))
+                calls[name] = fn
             except Exception as exc:  # a changed kernel signature: say so, go on
                 row[name] = None
                 row[f"{name}_error"] = f"{type(exc).__name__}: {exc}"
-        reb0 = engine.rebuilds
         for _ in range(rounds):
-            for name, call in calls.items():
+            for name, fn in calls.items():
+                _restore(engine, snap, step0, reb0)
+                args = _kernel_args(fn, engine)  # restore may replace arrays
                 start = time.perf_counter()
                 for _ in range(reps):
-                    call()
+                    fn(*args)
                 per_call = (time.perf_counter() - start) / reps
                 row[name] = min(row.get(name) or math.inf, per_call)
+            _restore(engine, snap, step0, reb0)
             start = time.perf_counter()
             engine.advance(reps)  # the steps in compiled code, one call
             per_call = (time.perf_counter() - start) / reps
@@ -477,6 +481,7 @@ def breakdown(engine, threads, reps: int, rounds: int = 3) -> dict[str, Any]:
             row["rest"] = row["advance_per_step"] - sum(parts)
         row["advance_rebuilds"] = engine.rebuilds - reb0
         out[str(t)] = row
+    _restore(engine, snap, step0, reb0)
     return out
 
 

@@ -99,6 +99,7 @@ class Engine:
             force=np.zeros((n, 3)),
             torque=np.zeros((n, 3)),
             x_ref=p.x.copy(),
+            shift=np.zeros(3),  # kernels.step.finish_pass: the rebuild test's c
             bond_i=b.i,  # for the fragments; the passes use bond_ptr
             bond_ptr=bond_ptr,
             bond_j=b.j,
@@ -175,15 +176,15 @@ class Engine:
 
 # what a step changes (the rest follows from the scenario and its seed)
 MUTABLE = (
-    "x v omega roof_spring roof_stuck roof_face ground_spring x_ref shear intact "
-    "nl_ptr nl_j nl_hist"
+    "x v omega roof_spring roof_stuck roof_face ground_spring x_ref shift shear "
+    "intact nl_ptr nl_j nl_hist"
 ).split()
 
 _ADVANCE_ARGS = (
     "x v omega radius mass inertia adhesion roof_spring roof_stuck roof_face "
-    "ground_spring force torque x_ref bond_ptr bond_j rest_length k_n eta_n limit "
-    "cohesion shear intact force_j torque_j in_ptr in_bond origin up across normal "
-    "length width nl_ptr nl_j nl_hist"
+    "ground_spring force torque x_ref shift bond_ptr bond_j rest_length k_n eta_n "
+    "limit cohesion shear intact force_j torque_j in_ptr in_bond origin up across "
+    "normal length width nl_ptr nl_j nl_hist"
 ).split()
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
@@ -195,8 +196,9 @@ def pair_pass(
     for i in prange(x.shape[0]):
         fx, fy, fz = 0.0, 0.0, mass[i] * gz
         tx = ty = tz = 0.0
-        for b in range(bond_ptr[i], bond_ptr[i + 1]):
-            j = bond_j[b]
+        for q in range(bond_ptr[i], bond_ptr[i + 1]):
+            b = np.uint64(q)  # unsigned indices skip the negative-index fix-up
+            j = np.uint64(bond_j[b])
             broken = not intact[b]
             if not broken:
                 kn, en = k_n[b], eta_n[b]
@@ -224,8 +226,10 @@ def pair_pass(
             torque_j[b, 0] = r_j * res[4]
             torque_j[b, 1] = r_j * res[5]
             torque_j[b, 2] = r_j * res[6]
-        for p in range(nl_ptr[i], nl_ptr[i + 1]):
-            res = contact_law(x, v, omega, radius, mass, i, nl_j[p], ck, czeta, cmu,
+        for q in range(nl_ptr[i], nl_ptr[i + 1]):
+            p = np.uint64(q)
+            j = np.uint64(nl_j[p])
+            res = contact_law(x, v, omega, radius, mass, i, j, ck, czeta, cmu,
                               ckt, dt, nl_hist[p, 0], nl_hist[p, 1],
                               nl_hist[p, 2])  # fmt: skip
             if res[0]:

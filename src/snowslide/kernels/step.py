@@ -60,6 +60,7 @@ def finish_pass(
     length,
     width,
     x_ref,
+    shift,
     # in/out
     force,
     torque,
@@ -76,17 +77,26 @@ def finish_pass(
     Adds to each particle's pass-1 force the bonds it is the j end of (through
     the CSR ``in_ptr``/``in_bond``), the roof and the ground, and moves it: it
     reads only its own state and the bond slots, so it updates x, v, omega in
-    place. Returns (non-finite count, count moved more than sqrt(limit2) since
-    the last neighbour build).
+    place.
+
+    shift : (3,) a displacement c [m]; a particle counts as moved when its
+            displacement since the last neighbour build, less c, exceeds
+            sqrt(limit2). Any c is valid: two particles' distance changes by at
+            most |dx_i - c| + |dx_j - c|, so a pack sliding as one never counts.
+    Returns (non-finite count, moved count, lo0, lo1, lo2, hi0, hi1, hi2): the
+    box of the displacements, whose middle is the next step's c.
     """
     dt = params[P_DT]
     bad = 0
     moved = 0
+    c0, c1, c2 = shift[0], shift[1], shift[2]
+    lo0 = lo1 = lo2 = math.inf
+    hi0 = hi1 = hi2 = -math.inf
     for i in prange(x.shape[0]):
         f = force[i]  # row views: accumulate in place, no allocation per particle
         t = torque[i]
         for q in range(in_ptr[i], in_ptr[i + 1]):
-            b = in_bond[q]
+            b = np.uint64(in_bond[q])  # unsigned: no negative-index fix-up
             f[0] += force_j[b, 0]
             f[1] += force_j[b, 1]
             f[2] += force_j[b, 2]
@@ -130,18 +140,21 @@ def finish_pass(
             ground_spring,
             f,
         )
-        d2 = 0.0
         for a in range(3):
             v[i, a] += f[a] / mass[i] * dt
             x[i, a] += v[i, a] * dt
             omega[i, a] += t[a] / inertia[i] * dt
-            e = x[i, a] - x_ref[i, a]
-            d2 += e * e
+        e0 = x[i, 0] - x_ref[i, 0]
+        e1 = x[i, 1] - x_ref[i, 1]
+        e2 = x[i, 2] - x_ref[i, 2]
+        lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
+        hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
+        d2 = (e0 - c0) ** 2 + (e1 - c1) ** 2 + (e2 - c2) ** 2
         if not (math.isfinite(d2) and math.isfinite(v[i, 0] + v[i, 1] + v[i, 2])):
             bad += 1
         elif d2 > limit2:
             moved += 1
-    return bad, moved
+    return bad, moved, lo0, lo1, lo2, hi0, hi1, hi2
 
 
 @njit(**JIT)
@@ -162,6 +175,7 @@ def advance(
     force,
     torque,
     x_ref,
+    shift,
     bond_ptr,
     bond_j,
     rest_length,
@@ -218,7 +232,7 @@ def advance(
             force_j,
             torque_j,
         )
-        bad, moved = finish_pass(
+        bad, moved, lo0, lo1, lo2, hi0, hi1, hi2 = finish_pass(
             params,
             limit2,
             mass,
@@ -236,6 +250,7 @@ def advance(
             length,
             width,
             x_ref,
+            shift,
             force,
             torque,
             roof_spring,
@@ -253,7 +268,12 @@ def advance(
                 x, radius, skin, bond_ptr, bond_j, nl_ptr, nl_j, nl_hist
             )
             x_ref[:] = x
+            shift[:] = 0.0
             rebuilds += 1
+        else:  # the middle of the displacements' box: the smallest max |dx - c|
+            shift[0] = 0.5 * (lo0 + hi0)  # along each axis
+            shift[1] = 0.5 * (lo1 + hi1)
+            shift[2] = 0.5 * (lo2 + hi2)
     return n_steps, STATUS_OK, rebuilds, nl_ptr, nl_j, nl_hist
 
 
