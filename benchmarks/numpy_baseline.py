@@ -35,6 +35,11 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
+def _f32(a: np.ndarray) -> np.ndarray:
+    """Rounded through float32, as the kernels pass a bond's far-end force."""
+    return a.astype(np.float32).astype(np.float64)
+
+
 def _norm(a: np.ndarray) -> np.ndarray:
     return np.sqrt(_dot(a, a))
 
@@ -149,22 +154,23 @@ class NumpyStep:
         keep = ~broken
         a["shear"][b[keep]] = u[keep]
         i, j, n, fs = i[keep], j[keep], n[keep], fs[keep]
-        f = fn[keep][:, None] * n + fs
+        f = _f32(fn[keep][:, None] * n + fs)  # both ends: the far end's float32
         t = _cross(n, fs)
         np.add.at(force, i, f)
         np.add.at(force, j, -f)
         np.add.at(torque, i, r_i[keep][:, None] * t)
-        np.add.at(torque, j, r_j[keep][:, None] * t)
+        np.add.at(torque, j, _f32(r_j[keep][:, None] * t))
         # broken bonds: unbonded contacts, the bond's shear slot their spring
         b = np.flatnonzero(~a["intact"])
         i, j = a["bond_i"][b], a["bond_j"][b]
         hist = a["shear"][b]
         s, f, t_i, t_j = self.contact(i, j, hist)
         a["shear"][b] = hist
+        f = _f32(f)
         np.add.at(force, i[s], f)
         np.add.at(force, j[s], -f)
         np.add.at(torque, i[s], t_i)
-        np.add.at(torque, j[s], t_j)
+        np.add.at(torque, j[s], _f32(t_j))
 
     def contacts(self, force: np.ndarray, torque: np.ndarray) -> None:
         """Unbonded contacts of the Verlet rows (never-bonded pairs), on the row's

@@ -110,8 +110,8 @@ class Engine:
             cohesion=b.cohesion,
             shear=b.shear,
             intact=b.intact,
-            force_j=np.zeros((nb, 3)),
-            torque_j=np.zeros((nb, 3)),
+            force_j=np.zeros((nb, 3), dtype=np.float32),  # kernels.forces.pair_pass
+            torque_j=np.zeros((nb, 3), dtype=np.float32),
             in_ptr=in_ptr,
             in_bond=in_bond,
             origin=roof.origin,

@@ -23,6 +23,12 @@ from snowslide.simulate import Engine
 
 BASELINE = Path(__file__).parents[2] / "benchmarks" / "numpy_baseline.py"
 DT = 1e-4
+# Both round a bond's far-end force to float32, but the kernels fuse multiply-
+# adds and numpy does not: a force one float64 ulp apart can round to the next
+# float32 (6e-8 of that force for one step). In the violent case such flips
+# grow to ~1e-10 of the values in 300 steps; 1e-8 leaves room and still fails
+# any change of a law (which moves the values by far more).
+RTOL = 1e-8
 
 
 def _baseline_module():
@@ -76,7 +82,9 @@ def test_numpy_step_follows_the_kernels(nb, shake, cut, steps):
         assert base.advance(5) == 0
         a, b = engine.arrays, base.a
         for key in ("x", "v", "omega", "roof_spring", "ground_spring", "shear"):
-            np.testing.assert_allclose(b[key], a[key], rtol=0, atol=1e-9, err_msg=key)
+            np.testing.assert_allclose(
+                b[key], a[key], rtol=RTOL, atol=1e-9, err_msg=key
+            )
         for key in ("intact", "roof_stuck", "roof_face", "nl_ptr", "nl_j"):
             np.testing.assert_array_equal(b[key], a[key], err_msg=key)
         np.testing.assert_allclose(b["nl_hist"], a["nl_hist"], rtol=0, atol=1e-9)

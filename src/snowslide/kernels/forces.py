@@ -185,7 +185,9 @@ def pair_pass(
     shear              : (B, 3) bond shear springs; a broken bond's contact spring
     force, torque      : (N, 3) on each particle from gravity, the bonds it owns
                          and its unbonded contacts [N], [N m]
-    force_j, torque_j  : (B, 3) force and torque of bond b on its end j
+    force_j, torque_j  : (B, 3) float32: force and torque of bond b on its end j
+                         (relative rounding 6e-8; half the memory and traffic
+                         of float64, the largest arrays of a run)
     fastmath "contract" only fuses a * b + c into one instruction: the same
     code runs every particle, so results do not depend on the thread count.
     """
@@ -215,14 +217,17 @@ def pair_pass(
                                   ckt, dt, shear[b, 0], shear[b, 1],
                                   shear[b, 2])  # fmt: skip
             shear[b, 0], shear[b, 1], shear[b, 2] = res[9], res[10], res[11]
-            fx += res[1]
-            fy += res[2]
-            fz += res[3]
+            # the far end's force crosses to pass 2 in float32: i takes the same
+            # rounded value, so the pair's forces stay exactly opposite
+            g0, g1, g2 = np.float32(res[1]), np.float32(res[2]), np.float32(res[3])
+            force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
+            fx += np.float64(g0)
+            fy += np.float64(g1)
+            fz += np.float64(g2)
             r_i, r_j = res[7], res[8]
             tx += r_i * res[4]
             ty += r_i * res[5]
             tz += r_i * res[6]
-            force_j[b, 0], force_j[b, 1], force_j[b, 2] = -res[1], -res[2], -res[3]
             torque_j[b, 0] = r_j * res[4]
             torque_j[b, 1] = r_j * res[5]
             torque_j[b, 2] = r_j * res[6]

@@ -97,12 +97,12 @@ def finish_pass(
         t = torque[i]
         for q in range(in_ptr[i], in_ptr[i + 1]):
             b = np.uint64(in_bond[q])  # unsigned: no negative-index fix-up
-            f[0] += force_j[b, 0]
-            f[1] += force_j[b, 1]
-            f[2] += force_j[b, 2]
-            t[0] += torque_j[b, 0]
-            t[1] += torque_j[b, 1]
-            t[2] += torque_j[b, 2]
+            f[0] += np.float64(force_j[b, 0])
+            f[1] += np.float64(force_j[b, 1])
+            f[2] += np.float64(force_j[b, 2])
+            t[0] += np.float64(torque_j[b, 0])
+            t[1] += np.float64(torque_j[b, 1])
+            t[2] += np.float64(torque_j[b, 2])
         roof_contact(
             i,
             x,

@@ -144,6 +144,30 @@ def _unit_coords(local: NDArray[np.float64]) -> NDArray[np.float64]:
     return (local - lo) / span
 
 
+def _bonded_pairs(p: ParticleState, extension: float):
+    """Pairs of Eq. (4), sorted by (i, j) with i < j, and their distances.
+
+    Written to keep the transient memory small (a 1M-particle pack has ~5.5M
+    pairs): int32 indices, per-axis distances, the candidates dropped early.
+    """
+    tree = cKDTree(p.x)
+    pairs = tree.query_pairs(
+        extension * 2.0 * float(p.radius.max()), output_type="ndarray"
+    )
+    del tree
+    order = np.lexsort((pairs[:, 1], pairs[:, 0])) if len(pairs) else np.zeros(0, int)
+    i = pairs[order, 0].astype(np.int32)
+    j = pairs[order, 1].astype(np.int32)
+    del pairs, order
+    d2 = np.zeros(len(i))
+    for a in range(3):
+        d2 += (p.x[j, a] - p.x[i, a]) ** 2
+    d = np.sqrt(d2)
+    del d2
+    keep = d <= extension * (p.radius[i] + p.radius[j])
+    return i[keep], j[keep], d[keep]
+
+
 def build_bonds(
     scenario: Scenario, p: ParticleState, rng: np.random.Generator
 ) -> BondState:
@@ -157,43 +181,32 @@ def build_bonds(
     ``bonds.elastic_limit`` fixes it.
     """
     b = scenario.bonds
-    tree = cKDTree(p.x)
-    pairs = tree.query_pairs(
-        b.extension * 2.0 * float(p.radius.max()), output_type="ndarray"
-    )
-    pairs = (
-        pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-        if len(pairs)
-        else pairs.reshape(0, 2)
-    )
-    i, j = pairs[:, 0].astype(np.int32), pairs[:, 1].astype(np.int32)
-    d = np.linalg.norm(p.x[j] - p.x[i], axis=1)
-    keep = d <= b.extension * (p.radius[i] + p.radius[j])  # Eq. (4)
-    i, j, d = i[keep], j[keep], d[keep]
+    i, j, d = _bonded_pairs(p, b.extension)
     nb = len(i)
     # the laws are scalar @njit functions; their Python bodies vectorise on arrays
-    k_ij = bond_stiffness.py_func(
+    k_n = bond_stiffness.py_func(
         b.stiffness, p.density[i], p.density[j], p.moisture[i], p.moisture[j]
     )
-    k_n = k_ij * (1.0 + b.randomness * rng.uniform(-1.0, 1.0, size=nb))
-    m_i, m_j = p.mass[i], p.mass[j]
-    eta_n = damping_coefficient.py_func(b.damping_ratio, m_i, m_j, k_n)
-    rho = 0.5 * (p.density[i] + p.density[j])
-    area = (p.radius[i] + p.radius[j]) ** 2  # (2 r)^2 for equal radii
+    k_n *= 1.0 + b.randomness * rng.uniform(-1.0, 1.0, size=nb)
+    eta_n = damping_coefficient.py_func(b.damping_ratio, p.mass[i], p.mass[j], k_n)
+    # breaking forces: strength x cross-section (2 r)^2 x k_ij / k
+    area = (p.radius[i] + p.radius[j]) ** 2
     weaken = k_n / b.stiffness
-    sigma_t = (
-        sigrist_tensile_strength(rho)
-        if b.tensile_strength == "sigrist"
-        else np.full(nb, float(b.tensile_strength))
-    )
+    rho = 0.5 * (p.density[i] + p.density[j])
     tau = (
         jamieson_shear_strength(rho)
         if b.shear_strength == "jamieson"
         else np.full(nb, float(b.shear_strength))
     )
-    f_tension = b.tensile_scale * sigma_t * area * weaken
     cohesion = b.shear_scale * tau * area * weaken
+    del tau
     if b.elastic_limit == "auto":
+        sigma_t = (
+            sigrist_tensile_strength(rho)
+            if b.tensile_strength == "sigrist"
+            else np.full(nb, float(b.tensile_strength))
+        )
+        f_tension = b.tensile_scale * sigma_t * area * weaken
         limit = f_tension / (k_n * d)
     else:
         limit = np.full(nb, float(b.elastic_limit))
