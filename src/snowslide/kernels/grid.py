@@ -2,12 +2,13 @@
 
 Cells have edge ``2 r_max + skin``; cell coordinates are hashed into a table
 of a power of two >= 2 N buckets, so memory stays O(N) however far particles
-fly. A bucket shared by two nearby cells is visited once (duplicates are
-skipped); particles of far cells that hash to the same bucket are removed by
-the distance test. Lists hold only pairs never bonded (a bonded pair, intact or
-broken, interacts through its bond's slot), are full (each pair appears in both
-rows) and sorted by neighbour index, so every row is written by one thread and
-the result is the same for any thread count.
+fly. Each particle's packed cell key is kept, and a cell takes from its bucket
+only its own particles: a bucket two nearby cells share is not read twice, and
+particles of far cells that hash to the same bucket are skipped. Lists hold
+only pairs never bonded (a bonded pair, intact or broken, interacts through
+its bond's slot), are full (each pair appears in both rows) and sorted by
+neighbour index, so every row is written by one thread and the result is the
+same for any thread count.
 """
 
 from __future__ import annotations
@@ -19,6 +20,9 @@ from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
 
+_BITS = 21  # per axis in a packed cell key
+_OFF, _LOW = 1 << (_BITS - 1), (1 << _BITS) - 1
+
 
 @njit(**JIT_INLINE)
 def _hash(cx, cy, cz, mask):
@@ -26,55 +30,52 @@ def _hash(cx, cy, cz, mask):
     return h & mask
 
 
+@njit(**JIT_INLINE)
+def _cell_key(cx, cy, cz):
+    """A cell's coordinates packed in one int64, 21 bits each. Cells 2^21 apart
+    share a key; the distance test tells them apart, and no two of a cell's
+    27 neighbours do."""
+    return (
+        (((cx + _OFF) & _LOW) << (2 * _BITS))
+        | (((cy + _OFF) & _LOW) << _BITS)
+        | ((cz + _OFF) & _LOW)
+    )
+
+
+@njit(**JIT_INLINE)
+def _cell_of(x, i, cell):
+    return (
+        int(math.floor(x[i, 0] / cell)),
+        int(math.floor(x[i, 1] / cell)),
+        int(math.floor(x[i, 2] / cell)),
+    )
+
+
 @njit(**JIT)
 def bin_particles(x, cell, mask):
     """Counting sort of particles into hash buckets.
 
-    Returns (start, order): particles of bucket b are order[start[b]:start[b+1]].
+    Returns (start, order, key): particles of bucket b are
+    order[start[b]:start[b+1]]; key[i] is particle i's packed cell.
     """
     n = x.shape[0]
     nb = mask + 1
     count = np.zeros(nb + 1, dtype=np.int64)
-    keys = np.empty(n, dtype=np.int64)
+    bucket = np.empty(n, dtype=np.int64)
+    key = np.empty(n, dtype=np.int64)
     for i in range(n):
-        k = _hash(
-            int(math.floor(x[i, 0] / cell)),
-            int(math.floor(x[i, 1] / cell)),
-            int(math.floor(x[i, 2] / cell)),
-            mask,
-        )
-        keys[i] = k
-        count[k + 1] += 1
+        cx, cy, cz = _cell_of(x, i, cell)
+        bucket[i] = _hash(cx, cy, cz, mask)
+        key[i] = _cell_key(cx, cy, cz)
+        count[bucket[i] + 1] += 1
     for b in range(nb):
         count[b + 1] += count[b]
     fill = count[:-1].copy()
     order = np.empty(n, dtype=np.int32)
     for i in range(n):
-        order[fill[keys[i]]] = i
-        fill[keys[i]] += 1
-    return count, order
-
-
-@njit(**JIT)
-def _buckets_around(x, i, cell, mask, out):
-    """The distinct buckets of the 27 cells around particle i; returns their count."""
-    cx = int(math.floor(x[i, 0] / cell))
-    cy = int(math.floor(x[i, 1] / cell))
-    cz = int(math.floor(x[i, 2] / cell))
-    m = 0
-    for dx in range(-1, 2):
-        for dy in range(-1, 2):
-            for dz in range(-1, 2):
-                b = _hash(cx + dx, cy + dy, cz + dz, mask)
-                seen = False
-                for q in range(m):
-                    if out[q] == b:
-                        seen = True
-                        break
-                if not seen:
-                    out[m] = b
-                    m += 1
-    return m
+        order[fill[bucket[i]]] = i
+        fill[bucket[i]] += 1
+    return count, order, key
 
 
 @njit(**JIT)
@@ -112,27 +113,33 @@ def _bonded(i, j, bond_ptr, bond_j):
 
 
 @njit(**JIT)
-def _scan_row(x, radius, skin, i, cell, mask, start, order, bond_ptr, bond_j, row):
+def _scan_row(x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j, row):
     """Unbonded neighbours of i within r_i + r_j + skin, written to ``row``;
-    returns their count."""
-    buckets = np.empty(27, dtype=np.int64)
-    nbk = _buckets_around(x, i, cell, mask, buckets)
+    returns their count. Each of the 27 cells around i takes from its bucket
+    only its own particles, so a bucket two cells share is not read twice."""
+    cx, cy, cz = _cell_of(x, i, cell)
     c = 0
-    for q in range(nbk):
-        b = buckets[q]
-        for p in range(start[b], start[b + 1]):
-            j = order[p]
-            if j == i:
-                continue
-            reach = radius[i] + radius[j] + skin
-            d2 = 0.0
-            for a in range(3):
-                t = x[j, a] - x[i, a]
-                d2 += t * t
-            if d2 < reach * reach and not _bonded(i, j, bond_ptr, bond_j):
-                if c < row.shape[0]:
-                    row[c] = j
-                c += 1
+    for dx in range(-1, 2):
+        for dy in range(-1, 2):
+            for dz in range(-1, 2):
+                b = _hash(cx + dx, cy + dy, cz + dz, mask)
+                lo, hi = start[b], start[b + 1]
+                if lo == hi:
+                    continue
+                k = _cell_key(cx + dx, cy + dy, cz + dz)
+                for p in range(lo, hi):
+                    j = order[p]
+                    if key[j] != k or j == i:
+                        continue
+                    reach = radius[i] + radius[j] + skin
+                    d2 = 0.0
+                    for a in range(3):
+                        t = x[j, a] - x[i, a]
+                        d2 += t * t
+                    if d2 < reach * reach and not _bonded(i, j, bond_ptr, bond_j):
+                        if c < row.shape[0]:
+                            row[c] = j
+                        c += 1
     return c
 
 
@@ -159,12 +166,12 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
     while nb < 2 * n:
         nb *= 2
     mask = nb - 1
-    start, order = bin_particles(x, cell, mask)
+    start, order, key = bin_particles(x, cell, mask)
     counts = np.zeros(n + 1, dtype=np.int64)
     probe = np.empty(0, dtype=np.int32)
     for i in prange(n):
         counts[i + 1] = _scan_row(
-            x, radius, skin, i, cell, mask, start, order, bond_ptr, bond_j, probe
+            x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j, probe
         )
     for i in range(n):
         counts[i + 1] += counts[i]
@@ -174,7 +181,9 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
     for i in prange(n):
         lo, hi = counts[i], counts[i + 1]
         row = nbr[lo:hi]
-        _scan_row(x, radius, skin, i, cell, mask, start, order, bond_ptr, bond_j, row)
+        _scan_row(
+            x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j, row
+        )
         _sort_small(row, hi - lo)
         for p in range(lo, hi):
             q = _find(old_j, old_ptr[i], old_ptr[i + 1], nbr[p])

@@ -1,0 +1,119 @@
+"""Neighbour search: the cell grid against brute force, and the Verlet skin as
+a pure speed knob (it must never change a trajectory)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import lattice_block, make_engine
+from snowslide.config import Scenario
+from snowslide.kernels.grid import build_neighbours
+
+R = 0.03
+
+
+def brute_rows(x, radius, skin, bonded):
+    """Full rows of the never-bonded pairs within r_i + r_j + skin, O(N^2)."""
+    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
+    near = d < radius[:, None] + radius[None, :] + skin
+    np.fill_diagonal(near, False)
+    for i, j in bonded:
+        near[i, j] = near[j, i] = False
+    return [np.flatnonzero(row) for row in near]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_grid_rows_equal_brute_force(seed):
+    """A dense cloud, a sparse one and far-flung particles (their cells hash
+    into buckets shared with near cells), radii from 0.5 r to r, some bonds."""
+    rng = np.random.default_rng(seed)
+    x = np.concatenate(
+        [
+            rng.uniform(0.0, 0.3, (150, 3)),
+            rng.uniform(-2.0, 2.0, (100, 3)),
+            rng.uniform(-1e4, 1e4, (20, 3)),
+            [[1e4 + 0.01, 0.0, 0.0], [1e4 + 0.05, 0.0, 0.0]],  # a far pair
+        ]
+    )
+    n = len(x)
+    radius = rng.uniform(0.5 * R, R, n)
+    skin = 0.3 * R
+    pairs = {(int(i), int(j)) for i, j in rng.integers(0, 150, (60, 2)) if i < j}
+    bonds = sorted(pairs)
+    bond_i = np.array([b[0] for b in bonds], dtype=np.int64)
+    bond_j = np.array([b[1] for b in bonds], dtype=np.int32)
+    bond_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(bond_i, minlength=n), out=bond_ptr[1:])
+    ptr, nbr, hist = build_neighbours(
+        x,
+        radius,
+        skin,
+        bond_ptr,
+        bond_j,
+        np.zeros(n + 1, dtype=np.int64),
+        np.zeros(0, dtype=np.int32),
+        np.zeros((0, 3)),
+    )
+    expected = brute_rows(x, radius, skin, bonds)
+    assert sum(len(r) for r in expected) > 100  # the test sees many pairs
+    assert len(expected[-1]) == 1  # and the far pair
+    for i in range(n):
+        np.testing.assert_array_equal(nbr[ptr[i] : ptr[i + 1]], expected[i])
+    assert hist.shape == (len(nbr), 3) and not hist.any()
+
+
+def _violent_scene(skin: float):
+    """Two bonded blocks thrown at each other and at the ground, plus loose
+    grains: bonds break, broken pairs touch, grains collide and rebound."""
+    sc = Scenario().with_overrides(
+        {
+            "contact.skin": skin,
+            "bonds.stiffness": 1.0e4,
+            "bonds.tensile_scale": 0.05,
+        }
+    )
+    a = lattice_block(3, 3, 3, R, (0.0, 20.0, 0.2))
+    b = lattice_block(3, 3, 3, R, (0.25, 20.0, 0.2))
+    rng = np.random.default_rng(4)
+    grains = rng.uniform([-0.1, 19.9, 0.3], [0.35, 20.1, 0.5], (30, 3))
+    x = np.concatenate([a, b, grains])
+    v = np.zeros_like(x)
+    v[: len(a)] = [2.0, 0.0, -1.0]
+    v[len(a) : 2 * len(a)] = [-2.0, 0.0, -1.0]
+    v[2 * len(a) :] = rng.normal(0.0, 1.0, (len(grains), 3))
+    return make_engine(sc, x, v=v, density=300.0, moisture=0.05)
+
+
+def test_skin_changes_speed_never_the_trajectory():
+    """The rebuild test (a displacement less the box middle past half the skin)
+    must rebuild before any pair not in the lists can touch: then the lists'
+    extra far pairs add nothing, and any skin gives the same bits."""
+    runs = {}
+    for skin in (0.05, 0.3, 1.5):
+        eng = _violent_scene(skin)
+        assert eng.advance(3000) == 0
+        runs[skin] = eng
+    a = runs[0.3].arrays
+    assert (~a["intact"]).sum() > 10  # bonds broke
+    assert len(a["nl_j"]) > 0  # never-bonded pairs came near
+    for skin, eng in runs.items():
+        for key in ("x", "v", "omega", "shear", "intact"):
+            np.testing.assert_array_equal(
+                eng.arrays[key], a[key], err_msg=f"{key}, skin {skin}"
+            )
+    # and the skin does what it is for
+    assert runs[0.05].rebuilds > 3 * runs[1.5].rebuilds > 0
+
+
+def test_a_pack_moving_as_one_never_rebuilds():
+    """A bonded block flying at 20 m/s moves 10 skins in 500 steps but no pair
+    comes nearer: no rebuild (a plain displacement test would rebuild ~20
+    times)."""
+    sc = Scenario().with_overrides({"contact.skin": 0.3})
+    x = lattice_block(4, 4, 4, R, (0.0, 20.0, 50.0))
+    v = np.broadcast_to([20.0, 0.0, 0.0], x.shape).copy()
+    eng = make_engine(sc, x, v=v, gravity=False, density=300.0)
+    assert eng.advance(500) == 0
+    assert np.allclose(eng.arrays["x"][:, 0] - x[:, 0], 20.0 * 500 * eng.dt)
+    assert eng.rebuilds == 0
