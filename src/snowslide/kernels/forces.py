@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
+from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.params import (
     P_CK,
     P_CKT,
@@ -195,57 +196,67 @@ def pair_pass(
     ck, czeta, cmu, ckt = params[P_CK], params[P_CZETA], params[P_CMU], params[P_CKT]
     shear_ratio = params[P_SHEAR_RATIO]  # k_s / k_n; eta_s / eta_n is its sqrt
     sqrt_ratio = math.sqrt(shear_ratio)
-    for i in prange(x.shape[0]):
-        fx, fy, fz = 0.0, 0.0, mass[i] * gz
-        tx = ty = tz = 0.0
-        for q in range(bond_ptr[i], bond_ptr[i + 1]):
-            b = np.uint64(q)  # unsigned indices skip the negative-index fix-up
-            j = np.uint64(bond_j[b])
-            broken = not intact[b]
-            if not broken:
-                kn, en = k_n[b], eta_n[b]
-                res = bond_law(x, v, omega, radius, i, j, rest_length[b], kn,
-                               shear_ratio * kn, en, sqrt_ratio * en, limit[b],
-                               cohesion[b], lam, dt, shear[b, 0], shear[b, 1],
-                               shear[b, 2])  # fmt: skip
-                if res[0]:  # broken now: from this step on the pair only touches
-                    intact[b] = False
-                    shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
-                    broken = True
-            if broken:
+    n_chunks = chunk_count(x.shape[0])
+    for c in prange(n_chunks):  # equal work: owned bonds + Verlet row + 1
+        lo, hi = chunk(c, n_chunks, bond_ptr, nl_ptr, 1)
+        for ii in range(lo, hi):
+            i = np.uint64(ii)  # unsigned: no negative-index fix-up
+            fx, fy, fz = 0.0, 0.0, mass[i] * gz
+            tx = ty = tz = 0.0
+            for q in range(bond_ptr[i], bond_ptr[i + 1]):
+                b = np.uint64(q)  # unsigned indices skip the negative-index fix-up
+                j = np.uint64(bond_j[b])
+                broken = not intact[b]
+                if not broken:
+                    kn, en = k_n[b], eta_n[b]
+                    res = bond_law(x, v, omega, radius, i, j, rest_length[b], kn,
+                                   shear_ratio * kn, en, sqrt_ratio * en, limit[b],
+                                   cohesion[b], lam, dt, shear[b, 0], shear[b, 1],
+                                   shear[b, 2])  # fmt: skip
+                    if res[0]:  # broken now: from this step on the pair only touches
+                        intact[b] = False
+                        shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
+                        broken = True
+                if broken:
+                    res = contact_law(x, v, omega, radius, mass, i, j, ck, czeta, cmu,
+                                      ckt, dt, shear[b, 0], shear[b, 1],
+                                      shear[b, 2])  # fmt: skip
+                shear[b, 0], shear[b, 1], shear[b, 2] = res[9], res[10], res[11]
+                # the far end's force crosses to pass 2 in float32: i takes the same
+                # rounded value, so the pair's forces stay exactly opposite
+                g0, g1, g2 = np.float32(res[1]), np.float32(res[2]), np.float32(res[3])
+                force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
+                fx += np.float64(g0)
+                fy += np.float64(g1)
+                fz += np.float64(g2)
+                r_i, r_j = res[7], res[8]
+                tx += r_i * res[4]
+                ty += r_i * res[5]
+                tz += r_i * res[6]
+                torque_j[b, 0] = r_j * res[4]
+                torque_j[b, 1] = r_j * res[5]
+                torque_j[b, 2] = r_j * res[6]
+            for q in range(nl_ptr[i], nl_ptr[i + 1]):
+                p = np.uint64(q)
+                j = np.uint64(nl_j[p])
                 res = contact_law(x, v, omega, radius, mass, i, j, ck, czeta, cmu,
-                                  ckt, dt, shear[b, 0], shear[b, 1],
-                                  shear[b, 2])  # fmt: skip
-            shear[b, 0], shear[b, 1], shear[b, 2] = res[9], res[10], res[11]
-            # the far end's force crosses to pass 2 in float32: i takes the same
-            # rounded value, so the pair's forces stay exactly opposite
-            g0, g1, g2 = np.float32(res[1]), np.float32(res[2]), np.float32(res[3])
-            force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
-            fx += np.float64(g0)
-            fy += np.float64(g1)
-            fz += np.float64(g2)
-            r_i, r_j = res[7], res[8]
-            tx += r_i * res[4]
-            ty += r_i * res[5]
-            tz += r_i * res[6]
-            torque_j[b, 0] = r_j * res[4]
-            torque_j[b, 1] = r_j * res[5]
-            torque_j[b, 2] = r_j * res[6]
-        for q in range(nl_ptr[i], nl_ptr[i + 1]):
-            p = np.uint64(q)
-            j = np.uint64(nl_j[p])
-            res = contact_law(x, v, omega, radius, mass, i, j, ck, czeta, cmu,
-                              ckt, dt, nl_hist[p, 0], nl_hist[p, 1],
-                              nl_hist[p, 2])  # fmt: skip
-            if res[0]:
-                nl_hist[p, 0], nl_hist[p, 1], nl_hist[p, 2] = res[9], res[10], res[11]
-                fx += res[1]
-                fy += res[2]
-                fz += res[3]
-                tx += res[7] * res[4]
-                ty += res[7] * res[5]
-                tz += res[7] * res[6]
-            elif nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0:
-                nl_hist[p, 0] = nl_hist[p, 1] = nl_hist[p, 2] = 0.0  # apart
-        force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
-        torque[i, 0], torque[i, 1], torque[i, 2] = tx, ty, tz
+                                  ckt, dt, nl_hist[p, 0], nl_hist[p, 1],
+                                  nl_hist[p, 2])  # fmt: skip
+                if res[0]:
+                    nl_hist[p, 0], nl_hist[p, 1], nl_hist[p, 2] = (
+                        res[9],
+                        res[10],
+                        res[11],
+                    )
+                    fx += res[1]
+                    fy += res[2]
+                    fz += res[3]
+                    tx += res[7] * res[4]
+                    ty += res[7] * res[5]
+                    tz += res[7] * res[6]
+                elif (
+                    nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0
+                ):
+                    nl_hist[p, 0] = nl_hist[p, 1] = nl_hist[p, 2] = 0.0  # apart
+            force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
+            torque[i, 0], torque[i, 1], torque[i, 2] = tx, ty, tz

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit, prange
 
 from snowslide._jitcache import JIT
+from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.forces import pair_pass
 from snowslide.kernels.grid import build_neighbours
 from snowslide.kernels.params import (  # noqa: F401  (re-exported for callers)
@@ -92,68 +93,72 @@ def finish_pass(
     c0, c1, c2 = shift[0], shift[1], shift[2]
     lo0 = lo1 = lo2 = math.inf
     hi0 = hi1 = hi2 = -math.inf
-    for i in prange(x.shape[0]):
-        f = force[i]  # row views: accumulate in place, no allocation per particle
-        t = torque[i]
-        for q in range(in_ptr[i], in_ptr[i + 1]):
-            b = np.uint64(in_bond[q])  # unsigned: no negative-index fix-up
-            f[0] += np.float64(force_j[b, 0])
-            f[1] += np.float64(force_j[b, 1])
-            f[2] += np.float64(force_j[b, 2])
-            t[0] += np.float64(torque_j[b, 0])
-            t[1] += np.float64(torque_j[b, 1])
-            t[2] += np.float64(torque_j[b, 2])
-        roof_contact(
-            i,
-            x,
-            v,
-            radius,
-            mass,
-            adhesion,
-            origin,
-            up,
-            across,
-            normal,
-            length,
-            width,
-            params[P_RK],
-            params[P_RZETA],
-            params[P_RKT],
-            params[P_MUS],
-            params[P_MUK],
-            dt,
-            roof_spring,
-            roof_stuck,
-            roof_face,
-            f,
-        )
-        ground_contact(
-            i,
-            x,
-            v,
-            radius,
-            mass,
-            params[P_GK],
-            params[P_GZETA],
-            params[P_GMU],
-            dt,
-            ground_spring,
-            f,
-        )
-        for a in range(3):
-            v[i, a] += f[a] / mass[i] * dt
-            x[i, a] += v[i, a] * dt
-            omega[i, a] += t[a] / inertia[i] * dt
-        e0 = x[i, 0] - x_ref[i, 0]
-        e1 = x[i, 1] - x_ref[i, 1]
-        e2 = x[i, 2] - x_ref[i, 2]
-        lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
-        hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
-        d2 = (e0 - c0) ** 2 + (e1 - c1) ** 2 + (e2 - c2) ** 2
-        if not (math.isfinite(d2) and math.isfinite(v[i, 0] + v[i, 1] + v[i, 2])):
-            bad += 1
-        elif d2 > limit2:
-            moved += 1
+    n_chunks = chunk_count(x.shape[0])
+    for c in prange(n_chunks):  # equal work: its far-end bonds + 4 per particle
+        lo, hi = chunk(c, n_chunks, in_ptr, in_ptr, 8)
+        for ii in range(lo, hi):
+            i = np.uint64(ii)  # unsigned: no negative-index fix-up
+            f = force[i]  # row views: accumulate in place, no allocation per particle
+            t = torque[i]
+            for q in range(in_ptr[i], in_ptr[i + 1]):
+                b = np.uint64(in_bond[q])  # unsigned: no negative-index fix-up
+                f[0] += np.float64(force_j[b, 0])
+                f[1] += np.float64(force_j[b, 1])
+                f[2] += np.float64(force_j[b, 2])
+                t[0] += np.float64(torque_j[b, 0])
+                t[1] += np.float64(torque_j[b, 1])
+                t[2] += np.float64(torque_j[b, 2])
+            roof_contact(
+                i,
+                x,
+                v,
+                radius,
+                mass,
+                adhesion,
+                origin,
+                up,
+                across,
+                normal,
+                length,
+                width,
+                params[P_RK],
+                params[P_RZETA],
+                params[P_RKT],
+                params[P_MUS],
+                params[P_MUK],
+                dt,
+                roof_spring,
+                roof_stuck,
+                roof_face,
+                f,
+            )
+            ground_contact(
+                i,
+                x,
+                v,
+                radius,
+                mass,
+                params[P_GK],
+                params[P_GZETA],
+                params[P_GMU],
+                dt,
+                ground_spring,
+                f,
+            )
+            for a in range(3):
+                v[i, a] += f[a] / mass[i] * dt
+                x[i, a] += v[i, a] * dt
+                omega[i, a] += t[a] / inertia[i] * dt
+            e0 = x[i, 0] - x_ref[i, 0]
+            e1 = x[i, 1] - x_ref[i, 1]
+            e2 = x[i, 2] - x_ref[i, 2]
+            lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
+            hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
+            d2 = (e0 - c0) ** 2 + (e1 - c1) ** 2 + (e2 - c2) ** 2
+            if not (math.isfinite(d2) and math.isfinite(v[i, 0] + v[i, 1] + v[i, 2])):
+                bad += 1
+            elif d2 > limit2:
+                moved += 1
     return bad, moved, lo0, lo1, lo2, hi0, hi1, hi2
 
 
