@@ -181,6 +181,19 @@ def test_contact_sheet_has_five_labelled_panels(synthetic_run, rendered):
 
 
 @needs_povray
+@pytest.mark.parametrize(
+    ("times", "expected"),
+    [
+        ([0.0, 1.0, 2.0, 3.0, 4.0], [0, 1, 2, 3, 4]),
+        ([0.0, 0.5, 1.0, 1.5], [0, 1, 2, 3]),  # 4 frames: 4 panels, none twice
+        ([0.0, 0.1, 0.2, 3.0], [0, 2, 3]),
+        ([0.0], [0]),
+    ],
+)
+def test_panels_are_distinct_frames_first_to_last(times, expected):
+    assert pick_panels(times) == expected
+
+
 def test_video_is_h264_at_the_frame_rate(synthetic_run, rendered):
     import imageio.v2 as iio
 

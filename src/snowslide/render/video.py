@@ -58,10 +58,12 @@ def _even_rgb(img: NDArray, h: int, w: int) -> NDArray:
 
 def pick_panels(times: Sequence[float], panels: int = PANELS) -> list[int]:
     """Indices of the frames nearest to ``panels`` evenly spread times, first to
-    last (the initial state and later moments of the run)."""
+    last (the initial state and later moments of the run), each frame once: a
+    run rendered with fewer frames (``--stride``) gets fewer panels."""
     t = np.asarray(times, dtype=np.float64)
     targets = np.linspace(t[0], t[-1], panels)
-    return [int(np.argmin(np.abs(t - target))) for target in targets]
+    nearest = (int(np.argmin(np.abs(t - target))) for target in targets)
+    return list(dict.fromkeys(nearest))
 
 
 def time_label(t: float) -> str:
@@ -91,7 +93,7 @@ def sheet_layout(
 def contact_sheet(
     pngs: Sequence[Path], times: Sequence[float], path: str | Path
 ) -> Path:
-    """One row of ``PANELS`` frames, (a)..(e), each labelled with its time."""
+    """One row of up to ``PANELS`` frames, (a)..(e), each labelled with its time."""
     from PIL import Image, ImageDraw, ImageFont
 
     from snowslide.io.frames import write_atomic
