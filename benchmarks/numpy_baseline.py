@@ -226,27 +226,34 @@ class NumpyStep:
         x, v, r, mass = a["x"], a["v"], a["radius"], a["mass"]
         spring, stuck, face_of = a["roof_spring"], a["roof_stuck"], a["roof_face"]
         face = np.full(len(x), -1, dtype=np.int32)
-        height = np.zeros(len(x))
+        dist = r.copy()  # contact below r: the distance to the nearest face
+        plate_n = np.zeros_like(x)  # from its nearest point to the centre
         for fc in range(len(a["origin"])):
             rel = x - a["origin"][fc]
             along = rel @ a["across"][fc]
             up = rel @ a["up"][fc]
             h = rel @ a["normal"][fc]
-            over = (0.0 <= along) & (along <= a["width"][fc])
-            over &= (0.0 <= up) & (up <= a["length"][fc]) & (-r < h) & (h < r)
-            better = over & ((face < 0) | (h < height))
-            face[better], height[better] = fc, h[better]
+            ca = np.clip(along, 0.0, a["width"][fc])
+            cs = np.clip(up, 0.0, a["length"][fc])
+            over = (ca == along) & (cs == up)  # else past an edge: from the rim
+            e = rel - ca[:, None] * a["across"][fc] - cs[:, None] * a["up"][fc]
+            d = np.where(over, np.abs(h), _norm(e))
+            side = np.where(h >= 0.0, 1.0, -1.0)[:, None]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                m = np.where(over[:, None], side * a["normal"][fc], e / d[:, None])
+            better = (d < dist) & (over | (d > 0.0))
+            face[better], dist[better], plate_n[better] = fc, d[better], m[better]
         spring[(face < 0) | (face != face_of)] = 0.0
         face_of[:] = face
         s = np.flatnonzero(face >= 0)
         if len(s) == 0:
             return
-        nrm = a["normal"][face[s]]
+        nrm = plate_n[s]
         vs, m = v[s], mass[s]
         vn = _dot(vs, nrm)
         k = p[ks.P_RK]
         eta = 2.0 * p[ks.P_RZETA] * np.sqrt(m * k)
-        fn = np.maximum(k * (r[s] - height[s]) + eta * -vn, 0.0)
+        fn = np.maximum(k * (r[s] - dist[s]) + eta * -vn, 0.0)
         u = spring[s]
         un = _dot(u, nrm)
         kt = p[ks.P_RKT] * k

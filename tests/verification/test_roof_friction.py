@@ -115,3 +115,29 @@ def test_no_roof_past_the_eave():
     eng.advance(200)
     t = 200 * eng.dt
     assert eng.arrays["v"][0, 2] == pytest.approx(v0 - G * t, rel=1e-9)
+
+
+@pytest.mark.parametrize("speed", [0.05, 0.2, 1.0])
+def test_the_roof_is_a_plate_a_particle_below_is_pushed_down(speed):
+    """A particle rising into the face from below (as one hanging from the
+    eave on a bond swings back under it) is pushed back down, off the
+    underside, and leaves no faster than it came: the face is a thin plate, not
+    a half-space whose penalty would throw it up through the roof."""
+    from snowslide.kernels import step as ks
+
+    eng, roof, _ = particle_on_face(40.0, 0.4, 0.3, 0.0)
+    n = roof.normal[0]
+    x = roof.world(0, np.array([[1.0, 2.0, -1.02 * R]]))[0]  # just below, apart
+    eng.arrays["x"][0] = x
+    eng.arrays["x_ref"][0] = x
+    eng.arrays["v"][0] = speed * n  # [m/s] up into the plate, from below
+    eng.params[ks.P_GZ] = 0.0
+    heights = []
+    for _ in range(int(0.06 / eng.dt)):  # 60 ms: in, rebound, away
+        eng.advance(1)
+        heights.append(float((eng.arrays["x"][0] - roof.origin[0]) @ n))
+    assert max(heights) > -1.0 * R  # it touched
+    assert heights[-1] < max(heights)  # and was pushed back down
+    assert max(heights) < -0.5 * R  # never near the top side
+    vn = float(eng.arrays["v"][0] @ n)
+    assert -speed <= vn < 0.0  # downward, no faster than it came

@@ -15,8 +15,18 @@ from snowslide.physics.roof import friction_cap
 
 @njit(**JIT_INLINE)
 def roof_face_under(x, i, r, origin, up, across, normal, length, width):
-    """(face, height) of the face particle i touches (centre over it, |h| < r)."""
-    best, best_h = -1, 0.0
+    """The face particle i touches, as a thin finite plate: (face, distance,
+    n0, n1, n2), or face -1.
+
+    distance: from the centre to the nearest point of the face, below r; n is
+    the unit vector from that point to the centre. Over the face that is the
+    face normal on the centre's side and the distance is |h|; past an edge it
+    points from the edge. Of two faces, the nearer. The distance to a plate is
+    continuous, so no particle meets a face's penalty already overlapping it
+    (one that swung under the eave on a bond, or came back over an edge).
+    """
+    best, best_d = -1, r
+    bn0 = bn1 = bn2 = 0.0
     for fc in range(origin.shape[0]):
         a = s = h = 0.0
         for c in range(3):
@@ -24,10 +34,28 @@ def roof_face_under(x, i, r, origin, up, across, normal, length, width):
             a += rel * across[fc, c]
             s += rel * up[fc, c]
             h += rel * normal[fc, c]
-        if 0.0 <= a <= width[fc] and 0.0 <= s <= length[fc] and -r < h < r:
-            if best < 0 or h < best_h:
-                best, best_h = fc, h
-    return best, best_h
+        ca = min(max(a, 0.0), width[fc])
+        cs = min(max(s, 0.0), length[fc])
+        if ca == a and cs == s:  # over the face
+            d = abs(h)
+            side = 1.0 if h >= 0.0 else -1.0
+            m0, m1, m2 = (
+                side * normal[fc, 0],
+                side * normal[fc, 1],
+                side * normal[fc, 2],
+            )
+        else:  # past an edge or a corner: from the nearest point of the rim
+            e0 = x[i, 0] - origin[fc, 0] - ca * across[fc, 0] - cs * up[fc, 0]
+            e1 = x[i, 1] - origin[fc, 1] - ca * across[fc, 1] - cs * up[fc, 1]
+            e2 = x[i, 2] - origin[fc, 2] - ca * across[fc, 2] - cs * up[fc, 2]
+            d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+            if d == 0.0:
+                continue
+            m0, m1, m2 = e0 / d, e1 / d, e2 / d
+        if d < best_d:
+            best, best_d = fc, d
+            bn0, bn1, bn2 = m0, m1, m2
+    return best, best_d, bn0, bn1, bn2
 
 
 @njit(**JIT_INLINE)
@@ -58,19 +86,25 @@ def roof_contact(
 ):
     """Penalty normal + stick-slip tangential roof force on i, added into f (3,).
 
-    No torque: roof friction acts through the centre (DESIGN §4).
+    No torque: roof friction acts through the centre (DESIGN §4). The face is a
+    thin finite plate (:func:`roof_face_under`): a particle below it is pushed
+    down, one past the eave rests on the edge. A half-space penalty over the
+    face alone pushed a particle that swung back under the eave up through
+    the plate with up to 2 r of overlap: a random-scenario test caught it
+    injecting energy.
     """
     r = radius[i]
-    fc, h = roof_face_under(x, i, r, origin, up, across, normal, length, width)
+    fc, d, n0, n1, n2 = roof_face_under(
+        x, i, r, origin, up, across, normal, length, width
+    )
     if fc < 0 or fc != face_of[i]:
         spring[i, 0] = spring[i, 1] = spring[i, 2] = 0.0
     face_of[i] = fc
     if fc < 0:
         return
-    n0, n1, n2 = normal[fc, 0], normal[fc, 1], normal[fc, 2]
     vn = v[i, 0] * n0 + v[i, 1] * n1 + v[i, 2] * n2
     eta = 2.0 * zeta * math.sqrt(mass[i] * k)
-    fn = contact_normal_force(r - h, -vn, k, eta)
+    fn = contact_normal_force(r - d, -vn, k, eta)
     u0, u1, u2 = spring[i, 0], spring[i, 1], spring[i, 2]
     un = u0 * n0 + u1 * n1 + u2 * n2
     kt = kt_ratio * k
