@@ -299,15 +299,15 @@ def _kernel_args(fn, engine) -> list[Any]:
 
     from snowslide.kernels import step as ks
 
-    scalars = {"dt": ks.P_DT, "lam": ks.P_LAMBDA, "skin": ks.P_SKIN}
+    skin = float(engine.params[ks.P_SKIN])
     args: list[Any] = []
     for name in inspect.signature(fn.py_func).parameters:
         if name == "params":
             args.append(engine.params)
-        elif name == "limit2":  # advance's rebuild threshold: half the skin
-            args.append(0.25 * float(engine.params[ks.P_SKIN]) ** 2)
-        elif name in scalars:
-            args.append(float(engine.params[scalars[name]]))
+        elif name == "skin":
+            args.append(skin)
+        elif name == "limit2":  # as advance passes it
+            args.append(ks.rebuild_limit2(skin))
         else:
             args.append(engine.arrays[_ALIASES.get(name, name)])
     return args

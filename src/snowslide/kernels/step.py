@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from snowslide._jitcache import JIT
+from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.forces import pair_pass
 from snowslide.kernels.grid import build_neighbours
@@ -162,6 +162,13 @@ def finish_pass(
     return bad, moved, lo0, lo1, lo2, hi0, hi1, hi2
 
 
+@njit(**JIT_INLINE)
+def rebuild_limit2(skin):
+    """finish_pass's threshold [m^2]: rebuild once a displacement (less the
+    shift) passes half the skin, as two particles can then have closed it."""
+    return 0.25 * skin * skin
+
+
 @njit(**JIT)
 def advance(
     n_steps,
@@ -210,7 +217,7 @@ def advance(
     rebuilds, nl_ptr, nl_j, nl_hist): the lists may be new arrays.
     """
     skin = params[P_SKIN]
-    limit2 = 0.25 * skin * skin  # rebuild at half the skin
+    limit2 = rebuild_limit2(skin)
     rebuilds = 0
     for s in range(n_steps):
         pair_pass(
