@@ -108,16 +108,33 @@ def _read_obj(path: Path) -> tuple[list, list, list[tuple[str, str]]]:
     return verts, faces, keys
 
 
+def _check_binary_stl(path: Path) -> None:
+    """A binary STL holds 84 + 50 n bytes for the n triangles its header declares."""
+    with path.open("rb") as fh:
+        head = fh.read(84)
+    if head[:5].lower() == b"solid" or len(head) < 84:
+        return  # ASCII (or too short to be binary): trimesh decides
+    n = int.from_bytes(head[80:84], "little")
+    size = path.stat().st_size
+    if size != 84 + 50 * n:
+        raise MeshError(
+            f"{path}: cannot read as STL: a binary STL declaring {n} triangles "
+            f"has {84 + 50 * n} bytes, this file {size}"
+        )
+
+
 def _read_trimesh(path: Path) -> tuple[list, list, list[tuple[str, str]]]:
     """STL/PLY through trimesh: a group per STL solid, else one per file."""
     import trimesh
 
+    kind = path.suffix.lstrip(".").upper()
+    if kind == "STL":
+        _check_binary_stl(path)
     try:
         scene = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many kinds for a bad file
-        kind = path.suffix.lstrip(".").upper()
         raise MeshError(
-            f"{path}: cannot read as {kind}: {_one_line(exc) or type(exc).__name__}"
+            f"{path}: cannot read as {kind}: {type(exc).__name__}: {_one_line(exc)}"
         ) from None
     verts: list = []
     faces: list = []

@@ -175,3 +175,23 @@ def roof_from_arrays(
     keys = [(names[g], mats[g]) for g in np.asarray(index)]
     raw = clean_mesh(np.asarray(vertices, dtype=np.float64), tri, keys, source)
     return build_triangle_roof(raw)
+
+
+def roof_from_geometry(geometry, source: str = "<built-in roof>") -> TriangleRoof:
+    """The built-in shed or gable (a RoofGeometry) as a two-triangles-a-face mesh.
+
+    Face i is surface ``face{i}``; its corners are origin, + width across,
+    + length up the slope. The gable's faces share the ridge (welded).
+    """
+    verts, tris, index = [], [], []
+    for i in range(geometry.n_faces):
+        o, a, u = geometry.origin[i], geometry.across[i], geometry.up[i]
+        w, h = geometry.width[i], geometry.length[i]
+        base = len(verts)
+        verts += [o, o + w * a, o + w * a + h * u, o + h * u]
+        tris += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+        index += [i, i]
+    names = tuple(f"face{i}" for i in range(geometry.n_faces))
+    return roof_from_arrays(
+        np.array(verts), tris, names, np.array(index, np.int32), source=source
+    )
