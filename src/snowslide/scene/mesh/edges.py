@@ -125,12 +125,39 @@ def facet_boundaries(
     return f[e].astype(np.int32), seg, kind[first], side[e].astype(np.int8), m[e]
 
 
+def merge_lines(seg: NDArray, tol: float = 1e-9) -> NDArray:
+    """(E, 2, 3) segments with collinear ones that share an end joined into one."""
+    lines = [np.array(s) for s in seg]
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(lines)):
+            for j in range(i + 1, len(lines)):
+                a, b = lines[i], lines[j]
+                ends = [(p, q) for p in (0, 1) for q in (0, 1)]
+                touch = [(p, q) for p, q in ends if np.linalg.norm(a[p] - b[q]) <= tol]
+                da, db = a[1] - a[0], b[1] - b[0]
+                scale = np.linalg.norm(da) * np.linalg.norm(db)
+                if not touch or np.linalg.norm(np.cross(da, db)) > tol * scale:
+                    continue
+                p, q = touch[0]
+                lines[i] = np.stack([a[1 - p], b[1 - q]])
+                del lines[j]
+                merged = True
+                break
+            if merged:
+                break
+    return np.array(lines).reshape(-1, 2, 3)
+
+
 def per_facet(segments: NDArray, facet: NDArray, mask: NDArray, n_facets: int):
-    """Tuple of (E_f, 2, 3) arrays: the masked segments of each facet."""
+    """Tuple of (E_f, 2, 3) arrays: each facet's masked segments, joined into
+    lines where collinear pieces meet (an eave split over many triangles is one
+    line)."""
     sel = np.flatnonzero(mask)
     order = sel[np.argsort(facet[sel], kind="stable")]
     bounds = np.searchsorted(facet[order], np.arange(n_facets + 1))
     return tuple(
-        np.ascontiguousarray(segments[order[bounds[i] : bounds[i + 1]]])
+        np.ascontiguousarray(merge_lines(segments[order[bounds[i] : bounds[i + 1]]]))
         for i in range(n_facets)
     )

@@ -30,7 +30,8 @@ from collections import deque
 import numpy as np
 from numpy.typing import NDArray
 
-from snowslide.scene.mesh.geometry import covers_from_above, triangle_normals
+from snowslide.scene.mesh.geometry import triangle_normals
+from snowslide.scene.mesh.grid import blocked_from_above
 
 FACET_ANGLE_DEG = 1.0  # [deg] normals of one facet agree to within this
 FACET_PLANE_TOL = 0.01  # [m] corners of one facet lie this close to its plane
@@ -90,42 +91,36 @@ def segment_facets(vertices, triangles, tri_group):
     return facet, sign
 
 
-def sky_open(vertices, triangles, tri_facet, f, eps):
-    """Whether a vertical ray up from some sample point of facet f meets nothing.
+def sky_open(vertices, triangles, tri_facet, facets, eps):
+    """Whether a vertical ray up from some sample point of each facet meets nothing.
 
     Samples: the centroid and three inner points (barycentric 0.6/0.2/0.2) of
-    each of the facet's ``SKY_SAMPLES`` largest triangles, lifted by ``eps``.
+    each facet's ``SKY_SAMPLES`` largest triangles, lifted by ``eps`` [m].
+    Returns (len(facets),) bool.
     """
-    own = np.flatnonzero(tri_facet == f)
-    others = np.flatnonzero(tri_facet != f)
-    if len(others) == 0:
-        return True
-    _, area = triangle_normals(vertices, triangles[own])
-    own = own[np.argsort(-area, kind="stable")[:SKY_SAMPLES]]
-    corners = vertices[triangles[own]]  # (S, 3, 3)
+    facets = np.asarray(facets, dtype=np.int64)
+    _, area = triangle_normals(vertices, triangles)
     weights = np.array(
         [[1 / 3, 1 / 3, 1 / 3], [0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]]
     )
-    pts = np.einsum("wk,skd->swd", weights, corners).reshape(-1, 3)
+    pts, owner = [], []
+    for k, f in enumerate(facets):
+        own = np.flatnonzero(tri_facet == f)
+        own = own[np.argsort(-area[own], kind="stable")[:SKY_SAMPLES]]
+        p = np.einsum("wk,skd->swd", weights, vertices[triangles[own]]).reshape(-1, 3)
+        pts.append(p)
+        owner.append(np.full(len(p), k))
+    if not pts:
+        return np.zeros(0, dtype=np.bool_)
+    pts, owner = np.concatenate(pts), np.concatenate(owner)
     pts[:, 2] += eps
-    oc = vertices[triangles[others]]  # (O, 3, 3)
-    blocked = np.zeros(len(pts), dtype=np.bool_)
-    xy_lo, xy_hi = oc[:, :, :2].min(axis=1), oc[:, :, :2].max(axis=1)
-    for k, p in enumerate(pts):
-        near = np.all((xy_lo <= p[:2]) & (p[:2] <= xy_hi), axis=1) & (
-            oc[:, :, 2].max(axis=1) > p[2]
-        )
-        if not near.any():
-            continue
-        sel = oc[near]
-        m = len(sel)
-        hit = covers_from_above(
-            np.broadcast_to(p, (m, 3)), sel[:, 0], sel[:, 1], sel[:, 2], eps
-        )
-        blocked[k] = bool(hit.any())
-        if not blocked[k]:
-            return True
-    return not blocked.all()
+    diag = float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    blocked = blocked_from_above(
+        vertices, triangles, tri_facet, pts, facets[owner], max(diag / 64.0, 0.05)
+    )
+    open_ = np.zeros(len(facets), dtype=np.bool_)
+    open_[owner[~blocked]] = True
+    return open_
 
 
 def facet_frames(vertices, triangles, tri_facet, sign, n_facets):

@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from snowslide.scene.mesh.geometry import point_triangle_d2
+from snowslide.scene.mesh.geometry import covers_from_above, point_triangle_d2
 
 
 class TriangleGrid(NamedTuple):
@@ -104,3 +104,28 @@ def candidate_pairs(grid: TriangleGrid, cell: float, points: NDArray[np.float64]
     pi = np.repeat(ok, count)
     offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
     return pi, grid.cell_tri[np.repeat(start, count) + offset].astype(np.int64)
+
+
+def blocked_from_above(vertices, triangles, tri_facet, points, point_facet, cell):
+    """Whether a triangle of another facet lies straight above each point.
+
+    points (M, 3) [m] with the facet (M,) each belongs to (its own triangles
+    never count). An xy index: the grid of the mesh squashed onto one level,
+    so each point meets only the triangles over its own column of cells.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    flat = v.copy()
+    level = float(v[:, 2].min())
+    flat[:, 2] = level
+    grid = build_grid(flat, triangles, cell, reach=0.0)
+    probe = np.array(points, dtype=np.float64)
+    probe[:, 2] = level
+    pi, ti = candidate_pairs(grid, cell, probe)
+    other = tri_facet[ti] != point_facet[pi]
+    pi, ti = pi[other], ti[other]
+    c = v[triangles[ti]]
+    eps = 1e-9 * max(1.0, float(np.abs(v).max()))
+    hit = covers_from_above(points[pi], c[:, 0], c[:, 1], c[:, 2], eps)
+    blocked = np.zeros(len(points), dtype=np.bool_)
+    blocked[pi[hit]] = True
+    return blocked

@@ -29,8 +29,8 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from snowslide.config import ScenarioError
-from snowslide.scene.mesh.geometry import covers_from_above, point_triangle_d2
-from snowslide.scene.mesh.grid import build_grid, candidate_pairs
+from snowslide.scene.mesh.geometry import point_triangle_d2
+from snowslide.scene.mesh.grid import blocked_from_above, build_grid, candidate_pairs
 from snowslide.scene.mesh.region import facet_region, footprint_fields, footprint_ok
 
 
@@ -170,25 +170,6 @@ def _fill_facet(roof, f, r, lattice, nz, overhang, jitter, rng):
     return sites[sel], jit[sel], fields[sel, 0], fields[sel, 1], u_depth, free
 
 
-def _sky_blocked(x, facet, roof, cell) -> NDArray[np.bool_]:
-    """Whether a triangle of another facet lies straight above each centre."""
-    v, tri = roof.vertices, roof.triangles
-    flat = v.copy()
-    lo_z = float(v[:, 2].min())
-    flat[:, 2] = lo_z  # an xy index: the grid of the mesh squashed to one level
-    grid = build_grid(flat, tri, cell, reach=0.0)
-    probe = x.copy()
-    probe[:, 2] = lo_z
-    pi, ti = candidate_pairs(grid, cell, probe)
-    other = roof.tri_facet[ti] != facet[pi]
-    pi, ti = pi[other], ti[other]
-    c = v[tri[ti]]
-    hit = covers_from_above(x[pi], c[:, 0], c[:, 1], c[:, 2], 1e-9)
-    blocked = np.zeros(len(x), dtype=np.bool_)
-    blocked[pi[hit]] = True
-    return blocked
-
-
 def _too_close(x, facet, roof, r) -> NDArray[np.bool_]:
     """Whether a triangle of another facet is within r of each centre."""
     grid = build_grid(roof.vertices, roof.triangles, 2.0 * r, reach=r)
@@ -269,7 +250,9 @@ def lay_snow(
         - moved[:, 1:2] * roof.facet_downslope[facet]
         + moved[:, 2:3] * roof.facet_normal[facet]
     )
-    drop = _sky_blocked(x, facet, roof, 2.0 * radius)
+    drop = blocked_from_above(
+        roof.vertices, roof.triangles, roof.tri_facet, x, facet, 2.0 * radius
+    )
     drop |= _too_close(x, facet, roof, radius)
     keep = np.flatnonzero(~drop)
     d_min = 2.0 * radius * (1.0 - math.sqrt(3.0) * jitter)

@@ -104,8 +104,8 @@ def build_triangle_roof(raw: RawMesh) -> TriangleRoof:
     cos_max = math.cos(math.radians(ROOF_MAX_PITCH_DEG))
     steep_enough = np.abs(normal[:, 2]) >= cos_max  # only these can hold snow
     sky = np.zeros(nf, dtype=np.bool_)
-    for f in np.flatnonzero(steep_enough & (top > GROUND_TOL)):
-        sky[f] = sky_open(v, tri, tri_facet, f, eps)
+    candidates = np.flatnonzero(steep_enough & (top > GROUND_TOL))
+    sky[candidates] = sky_open(v, tri, tri_facet, candidates, eps)
     flip = sky & (normal[:, 2] < 0.0)
     normal[flip] *= -1.0
     pitch = np.degrees(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
