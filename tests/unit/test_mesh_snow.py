@@ -230,3 +230,28 @@ def test_bad_arguments_are_one_line_errors():
         with pytest.raises(ScenarioError) as info:
             lay_snow(roof, **args)
         assert key in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_mesh_in_the_wrong_unit_is_refused_before_laying():
+    """A house modelled in millimetres read as metres: 1e12 particles."""
+    roof = roof_from_arrays(gable().vertices * 1000.0, gable().triangles)
+    with pytest.raises(ScenarioError, match="check roof.mesh_scale"):
+        lay_snow(roof, 0.3, 0.04)
+
+
+def test_a_chimney_through_an_uncut_roof_keeps_snow_out():
+    """Artist meshes stick parts through faces without cutting them."""
+    import trimesh
+
+    roof = gable()
+    chimney = trimesh.creation.box(extents=(0.8, 0.8, 3.0))
+    chimney.apply_translation((0.5, -1.5, 5.0))  # through the first face
+    v = np.concatenate([roof.vertices, chimney.vertices])
+    t = np.concatenate([roof.triangles, chimney.faces + len(roof.vertices)])
+    groups = np.array([0] * len(roof.triangles) + [1] * len(chimney.faces), np.int32)
+    mesh = roof_from_arrays(v, t, ("roof", "chimney"), groups)
+    snow = lay_snow(mesh, 0.4, R, rng=np.random.default_rng(2))
+    lo, hi = chimney.bounds
+    gap = np.linalg.norm(np.maximum(np.maximum(lo - snow.x, snow.x - hi), 0.0), axis=1)
+    assert gap.min() >= R * (1 - 1e-9)  # none in the chimney or within r of it
+    assert (snow.group == 1).sum() > 0 and (snow.group == 0).sum() > 0

@@ -21,6 +21,8 @@ from numpy.typing import NDArray
 
 from snowslide.scene.mesh.geometry import covers_from_above, point_triangle_d2
 
+MAX_CELLS = 50_000_000  # the CSR pointer array alone is 8 bytes a cell
+
 
 class TriangleGrid(NamedTuple):
     """CSR index of triangles per cell, cells in C order (ix, iy, iz).
@@ -60,6 +62,11 @@ def build_grid(vertices, triangles, cell: float, reach: float | None = None):
     pad = max(1, math.ceil(reach / cell)) * cell
     lo = v.min(axis=0) - pad
     shape = np.ceil((v.max(axis=0) + pad - lo) / cell).astype(np.int64)
+    if float(np.prod(shape.astype(np.float64))) > MAX_CELLS:
+        raise ValueError(
+            f"cell = {cell!r} m: {int(np.prod(shape)):,} cells over the mesh, "
+            f"at most {MAX_CELLS:,}; use a coarser cell"
+        )
     limit = reach + 0.5 * math.sqrt(3.0) * cell
     cells, owners = [], []
     for t, (ia, ib, ic) in enumerate(tri):

@@ -33,6 +33,8 @@ from snowslide.scene.mesh.geometry import point_triangle_d2
 from snowslide.scene.mesh.grid import blocked_from_above, build_grid, candidate_pairs
 from snowslide.scene.mesh.region import facet_region, footprint_fields, footprint_ok
 
+MAX_PARTICLES = 20_000_000  # as config.Snowpack's nx * ny * nz limit
+
 
 @dataclass(slots=True, frozen=True)
 class LaidSnow:
@@ -170,10 +172,17 @@ def _fill_facet(roof, f, r, lattice, nz, overhang, jitter, rng):
     return sites[sel], jit[sel], fields[sel, 0], fields[sel, 1], u_depth, free
 
 
+def _cell(roof, base: float, dims: int, max_cells: float = 4.0e6) -> float:
+    """A grid cell [m] of at least ``base``, coarse enough for <= max_cells cells."""
+    extent = np.maximum(np.ptp(roof.vertices, axis=0)[:dims], base)
+    return max(base, float(np.prod(extent) / max_cells) ** (1.0 / dims))
+
+
 def _too_close(x, facet, roof, r) -> NDArray[np.bool_]:
     """Whether a triangle of another facet is within r of each centre."""
-    grid = build_grid(roof.vertices, roof.triangles, 2.0 * r, reach=r)
-    pi, ti = candidate_pairs(grid, 2.0 * r, x)
+    cell = _cell(roof, 2.0 * r, 3)
+    grid = build_grid(roof.vertices, roof.triangles, cell, reach=r)
+    pi, ti = candidate_pairs(grid, cell, x)
     other = roof.tri_facet[ti] != facet[pi]
     pi, ti = pi[other], ti[other]
     c = roof.vertices[roof.triangles[ti]]
@@ -223,6 +232,15 @@ def lay_snow(
     per_facet = _overhangs(roof, overhang)
     dy, dz, volume = lattice_steps(lattice, radius)
     nz = math.floor((depth - 2.0 * radius) / dz + 1e-9) + 1
+    area = float(roof.facet_area[roof.facet_is_roof].sum())
+    estimate = area * depth / volume
+    if estimate > MAX_PARTICLES:
+        raise ScenarioError(
+            f"{roof.source}: snow {depth:g} m deep on {area:.4g} m^2 of roof "
+            f"would be about {estimate:.3g} particles of radius {radius:g} m; "
+            f"at most {MAX_PARTICLES:,}: check roof.mesh_scale (metres per mesh "
+            "unit), snowpack.depth and snowpack.radius"
+        )
     order = roof.roof_facets[
         np.argsort(-roof.facet_area[roof.roof_facets], kind="stable")
     ]
@@ -251,7 +269,12 @@ def lay_snow(
         + moved[:, 2:3] * roof.facet_normal[facet]
     )
     drop = blocked_from_above(
-        roof.vertices, roof.triangles, roof.tri_facet, x, facet, 2.0 * radius
+        roof.vertices,
+        roof.triangles,
+        roof.tri_facet,
+        x,
+        facet,
+        _cell(roof, 2 * radius, 2),
     )
     drop |= _too_close(x, facet, roof, radius)
     keep = np.flatnonzero(~drop)
