@@ -255,3 +255,20 @@ def test_a_chimney_through_an_uncut_roof_keeps_snow_out():
     gap = np.linalg.norm(np.maximum(np.maximum(lo - snow.x, snow.x - hi), 0.0), axis=1)
     assert gap.min() >= R * (1 - 1e-9)  # none in the chimney or within r of it
     assert (snow.group == 1).sum() > 0 and (snow.group == 0).sum() > 0
+
+
+def test_ridge_seam_fills_the_wedge_symmetrically():
+    """The layers reach the vertical plane through the ridge from both sides."""
+    roof = gable()
+    snow = lay_snow(roof, 1.0, R, jitter=0.0, rng=np.random.default_rng(0))
+    ridge_y = roof.vertices[2, 1]
+    assert (snow.facet == 0).sum() == (snow.facet == 1).sum()  # mirror images
+    top = snow.u_depth == 1.0
+    for f in (0, 1):
+        gap = np.abs(snow.x[top & (snow.facet == f), 1] - ridge_y)
+        # r off the bisector, at most one lattice step more; parallel layers
+        # alone would stop h sin(35 deg) = 0.43 m short of it
+        assert R * (1 - 1e-9) <= gap.min() <= 3 * R
+    pairs = cKDTree(snow.x).query_pairs(2 * R * (1 - 1e-9), output_type="ndarray")
+    across = snow.facet[pairs]
+    assert (across[:, 0] == across[:, 1]).all()  # no two facets' centres overlap

@@ -48,7 +48,9 @@ def _boundary_sides(triangles, tri_facet):
 
 
 def _kinds(mid, facet_of, vertices, triangles, tri_facet, f_normal, f_point, is_roof):
-    """OPEN / JOINED / WALLED of each piece midpoint (P, 3) of facet facet_of."""
+    """OPEN / JOINED / WALLED of each piece midpoint (P, 3) of facet facet_of,
+    and the facet across it (the nearest touching roof facet if joined, else
+    the nearest touching facet; -1 for none)."""
     diag = float(np.linalg.norm(np.ptp(vertices, axis=0)))
     cell = max(diag / 64.0, 0.05)
     grid = build_grid(vertices, triangles, cell, reach=EDGE_TOL)
@@ -58,7 +60,7 @@ def _kinds(mid, facet_of, vertices, triangles, tri_facet, f_normal, f_point, is_
     corners = vertices[triangles[ti]]
     d2, _ = point_triangle_d2(mid[pi], corners[:, 0], corners[:, 1], corners[:, 2])
     near = d2 <= EDGE_TOL * EDGE_TOL
-    pi, ti, corners = pi[near], ti[near], corners[near]
+    pi, ti, corners, d2 = pi[near], ti[near], corners[near], d2[near]
     kind = np.full(len(mid), OPEN, dtype=np.int8)
     f = facet_of[pi]
     height = np.einsum("mkd,md->mk", corners - f_point[f][:, None, :], f_normal[f])
@@ -69,7 +71,13 @@ def _kinds(mid, facet_of, vertices, triangles, tri_facet, f_normal, f_point, is_
     joined[pi[is_roof[tri_facet[ti]]]] = True
     kind[walled] = WALLED
     kind[joined] = JOINED
-    return kind
+    # nearest first, roof facets first where the piece is joined
+    rank = d2 - (joined[pi] & is_roof[tri_facet[ti]]) * 1.0e9
+    order = np.lexsort((rank, pi))
+    first = order[np.r_[True, pi[order][1:] != pi[order][:-1]]] if len(pi) else order
+    across = np.full(len(mid), -1, dtype=np.int32)
+    across[pi[first]] = tri_facet[ti[first]]
+    return kind, across
 
 
 def facet_boundaries(
@@ -78,7 +86,8 @@ def facet_boundaries(
     """Boundary segments of every facet.
 
     Returns (facet (B,) int32, segment (B, 2, 3) [m], kind (B,) int8 OPEN/
-    JOINED/WALLED, side (B,) int8 LOWER/SIDE/UPPER, outward (B, 3) unit m).
+    JOINED/WALLED, side (B,) int8 LOWER/SIDE/UPPER, outward (B, 3) unit m,
+    across (B,) int32 the facet on the other side or -1).
     Pieces are classified only on roof facets; other facets' edges are OPEN.
     """
     t, k = _boundary_sides(triangles, tri_facet)
@@ -103,9 +112,10 @@ def facet_boundaries(
     p1 = a[edge] + s1 * (b - a)[edge]
     p1[j + 1 == n_pieces[edge]] = b[edge[j + 1 == n_pieces[edge]]]  # exact ends
     kind = np.full(len(edge), OPEN, dtype=np.int8)
+    across = np.full(len(edge), -1, dtype=np.int32)
     roof = is_roof[f[edge]]
     if roof.any():
-        kind[roof] = _kinds(
+        kind[roof], across[roof] = _kinds(
             0.5 * (p0[roof] + p1[roof]),
             f[edge][roof],
             vertices,
@@ -118,11 +128,19 @@ def facet_boundaries(
     # merge runs of one kind within one edge
     start = np.ones(len(edge), dtype=np.bool_)
     start[1:] = (edge[1:] != edge[:-1]) | (kind[1:] != kind[:-1])
+    start[1:] |= across[1:] != across[:-1]
     first = np.flatnonzero(start)
     last = np.concatenate([first[1:], [len(edge)]]) - 1
     seg = np.stack([p0[first], p1[last]], axis=1)
     e = edge[first]
-    return f[e].astype(np.int32), seg, kind[first], side[e].astype(np.int8), m[e]
+    return (
+        f[e].astype(np.int32),
+        seg,
+        kind[first],
+        side[e].astype(np.int8),
+        m[e],
+        across[first],
+    )
 
 
 def merge_lines(seg: NDArray, tol: float = 1e-9) -> NDArray:

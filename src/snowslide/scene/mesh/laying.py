@@ -3,19 +3,21 @@
 Each roof facet is filled in its own frame (across, up-slope, normal) with the
 lattice of :func:`snowslide.scene.snowpack.lattice_local`, the same formulas
 and the same order of random draws, so a one-facet shed gives the built-in
-pack's positions. A centre is kept when its footprint lies in the facet's
-region (``region``: the facet plus overhang strips past its eaves) clear of
-its edges. Layers stack to ``depth`` measured along the normal: the top of
-the highest layer (centre + r) is at most ``depth``. Then, across facets:
+pack's positions. A site is kept when its footprint lies in the facet's
+region (``region``: the facet, overhang strips past its eaves, seam strips past
+its joined edges) clear of its edges, and r inside the bisector plane of every
+seam (ridge, valley, kink) it lies along, so two facets' packs meet without
+overlap or gap. Layers stack to ``depth`` along the normal: the top of the
+highest layer (centre + r) is at most ``depth``. Then, across facets:
 
 1. a centre that a vertical ray up from it shows to be under another triangle
    goes (snow falls from the sky; nothing lies under the roof or an overhang);
 2. a centre closer than r to a triangle of another facet goes (no particle
-   starts inside a wall, a dormer cheek or the far side of a valley);
-3. of two centres of different facets closer than 2 r (1 - sqrt(3) jitter),
-   the one on the smaller facet goes: the closest two neighbours of one
-   jittered lattice can be (each moves up to jitter r per axis), so seams
-   start no tighter than the lattice itself.
+   starts inside a wall, a dormer cheek or a chimney pushed through the roof);
+3. of two centres of different facets still closer than 2 r (1 - sqrt(3)
+   jitter) (where three facets meet, say), the one on the smaller facet goes:
+   that is the closest two neighbours of one jittered lattice can be (each
+   moves up to jitter r per axis), so no seam starts tighter than the lattice.
 """
 
 from __future__ import annotations
@@ -31,7 +33,12 @@ from scipy.spatial import cKDTree
 from snowslide.config import ScenarioError
 from snowslide.scene.mesh.geometry import point_triangle_d2
 from snowslide.scene.mesh.grid import blocked_from_above, build_grid, candidate_pairs
-from snowslide.scene.mesh.region import facet_region, footprint_fields, footprint_ok
+from snowslide.scene.mesh.region import (
+    facet_region,
+    footprint_fields,
+    footprint_ok,
+    seam_ok,
+)
 
 MAX_PARTICLES = 20_000_000  # as config.Snowpack's nx * ny * nz limit
 
@@ -127,10 +134,10 @@ def _block(lattice, r, dy, dz, nx, ny, nz):
     return np.stack([a, s, r + dz * k], axis=1).astype(np.float64), k
 
 
-def _fill_facet(roof, f, r, lattice, nz, overhang, jitter, rng):
+def _fill_facet(roof, f, r, lattice, nz, depth, overhang, jitter, rng):
     """Kept lattice sites (M, 3), their jittered offsets and fields on facet f."""
     dy, dz, _ = lattice_steps(lattice, r)
-    region = facet_region(roof, f, r, overhang)
+    region = facet_region(roof, f, r, overhang, depth)
     lo, hi = region.bounds()
     width, span = hi - lo
     hcp = lattice == "hcp"
@@ -163,6 +170,7 @@ def _fill_facet(roof, f, r, lattice, nz, overhang, jitter, rng):
         )
     pat, col = (k % patterns), np.arange(len(sites)) % nxy
     keep = ok_of[pat, col]
+    keep[keep] = seam_ok(region, sites[keep], r)
     fields = fields_of[pat, col]
     sel = np.flatnonzero(keep)
     top = r + dz * (nz - 1) + r
@@ -248,7 +256,9 @@ def lay_snow(
     rank[order] = np.arange(len(order))
     parts = []
     for f in order:
-        got = _fill_facet(roof, f, radius, lattice, nz, per_facet[f], jitter, rng)
+        got = _fill_facet(
+            roof, f, radius, lattice, nz, depth, per_facet[f], jitter, rng
+        )
         if got is not None:
             parts.append((f, *got))
     if not parts:

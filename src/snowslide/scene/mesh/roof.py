@@ -47,9 +47,10 @@ class TriangleRoof:
     facet_is_roof   : (F,)   bool          holds snow (rules in ``facets``)
     facet_eave_edges  : F arrays (E_f, 2, 3) [m]  open lower boundary pieces
     facet_ridge_edges : F arrays (R_f, 2, 3) [m]  upper boundary pieces
-    edge_facet, edge_segment, edge_kind, edge_side, edge_outward : every
-        boundary piece (B,), (B, 2, 3) [m], (B,) OPEN/JOINED/WALLED, (B,)
-        LOWER/SIDE/UPPER, (B, 3) outward in-plane unit normal (``edges``)
+    edge_facet, edge_segment, edge_kind, edge_side, edge_outward, edge_across :
+        every boundary piece (B,), (B, 2, 3) [m], (B,) OPEN/JOINED/WALLED, (B,)
+        LOWER/SIDE/UPPER, (B, 3) outward in-plane unit normal, (B,) the facet
+        across it (-1: none), see ``edges``
     source          : the file (or generator) it came from, for messages
     """
 
@@ -75,6 +76,7 @@ class TriangleRoof:
     edge_kind: NDArray[np.int8]
     edge_side: NDArray[np.int8]
     edge_outward: NDArray[np.float64]
+    edge_across: NDArray[np.int32]
     source: str
 
     @property
@@ -119,7 +121,7 @@ def build_triangle_roof(raw: RawMesh) -> TriangleRoof:
     down, across = slope_axes(normal)
     tri_n, _ = triangle_normals(v, tri)
     turn = np.sign(np.einsum("ij,ij->i", tri_n, normal[tri_facet]))
-    e_f, seg, kind, side, outward = E.facet_boundaries(
+    e_f, seg, kind, side, outward, across_f = E.facet_boundaries(
         v, tri, tri_facet, normal, down, point, is_roof
     )
     eave = is_roof[e_f] & (side == E.LOWER) & (kind == E.OPEN)
@@ -149,6 +151,7 @@ def build_triangle_roof(raw: RawMesh) -> TriangleRoof:
         edge_kind=kind,
         edge_side=side,
         edge_outward=outward,
+        edge_across=across_f,
         source=raw.source,
     )
 
