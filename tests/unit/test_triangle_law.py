@@ -43,7 +43,12 @@ def _triangles(rng, count):
 
 @pytest.mark.parametrize("compiled", [True, False])
 def test_matches_dense_sampling(compiled):
-    law = closest_on_triangle if compiled else closest_on_triangle.py_func
+    # the Python body (NUMBA_DISABLE_JIT=1 leaves the plain function, no py_func)
+    law = (
+        closest_on_triangle
+        if compiled
+        else getattr(closest_on_triangle, "py_func", closest_on_triangle)
+    )
     rng = np.random.default_rng(3)
     for a, b, c in _triangles(rng, 12):
         dense = _samples(a, b, c)
@@ -78,7 +83,12 @@ def test_agrees_with_the_vectorised_builder_distance():
 @pytest.mark.parametrize("compiled", [True, False])
 def test_features(compiled):
     """Points in each Voronoi region report that region's feature."""
-    law = closest_on_triangle if compiled else closest_on_triangle.py_func
+    # the Python body (NUMBA_DISABLE_JIT=1 leaves the plain function, no py_func)
+    law = (
+        closest_on_triangle
+        if compiled
+        else getattr(closest_on_triangle, "py_func", closest_on_triangle)
+    )
     a, b, c = np.array([0.0, 0, 0]), np.array([2.0, 0, 0]), np.array([0.0, 2, 0])
     cases = {
         FACE: (0.5, 0.5, 0.7),
