@@ -14,11 +14,12 @@ import pytest
 from scipy.spatial import cKDTree
 
 from snowslide.config import Scenario, ScenarioError
+from snowslide.config.lattice import lattice_steps, pack_extent
 from snowslide.physics.triangle import closest_on_triangle
 from snowslide.scene.mesh import lay_snow, load_roof_mesh, roof_from_arrays
 from snowslide.scene.mesh.roof import roof_from_geometry
 from snowslide.scene.roof import build_roof
-from snowslide.scene.snowpack import _lattice_steps, lattice_local, pack_extent
+from snowslide.scene.snowpack import lattice_local
 
 EXAMPLES = Path(__file__).parents[2] / "scenarios" / "meshes"
 R = 0.1  # [m] coarse particles keep these tests fast
@@ -160,7 +161,7 @@ def test_count_matches_area_depth_over_volume(lattice):
     pack = Scenario().with_overrides(
         {"snowpack.lattice": lattice, "snowpack.radius": R}
     )
-    dy, dz, vol = _lattice_steps(pack.snowpack)
+    dy, dz, vol = lattice_steps(pack.snowpack.lattice, pack.snowpack.radius)
     fl = lambda x: math.floor(x + 1e-9)  # noqa: E731  a row that fits exactly counts
     nz = fl((depth - 2 * R) / dz) + 1
     ny = fl((length - 2 * R - (R / math.sqrt(3) if lattice == "hcp" else 0)) / dy) + 1
@@ -182,8 +183,9 @@ def test_shed_mesh_gives_the_built_in_pack(lattice):
         {"snowpack.lattice": lattice, "snowpack.nx": nx, "snowpack.ny": ny,
          "snowpack.nz": nz, "snowpack.radius": r, "snowpack.eave_gap": gap}
     )  # fmt: skip
-    dy, dz, _ = _lattice_steps(base.snowpack)
-    along, across = pack_extent(base.snowpack)
+    dy, dz, _ = lattice_steps(base.snowpack.lattice, base.snowpack.radius)
+    p = base.snowpack
+    along, across = pack_extent(p.lattice, p.radius, p.nx, p.ny, p.nz)
     # a roof the block just fits: half a column, half a row, half a layer spare
     width, length = across + r, gap + along + 0.5 * dy
     sc = base.with_overrides({"roof.width": width, "roof.length": length}).resolved()
