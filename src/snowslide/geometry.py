@@ -1,17 +1,20 @@
-"""Roof geometry of a run: finite plane faces (DESIGN §1, §4).
+"""Roof geometry of a run: finite plane faces, or a triangle mesh (DESIGN §1, §4, §11).
 
-World frame: z up; the eave line runs along x; the first face descends toward
-+y with its eave at y = 0, z = eave_height. A gable adds a second face that
-shares the ridge and descends toward -y. This module knows nothing of the
-scenario schema: ``scene`` builds a :class:`RoofGeometry` from it, the run
-writes it into its folder (``io.geometry``), and everything downstream reads
-it from there.
+World frame: z up. Built-in roofs: the eave line runs along x; the first face
+descends toward +y with its eave at y = 0, z = eave_height; a gable adds a
+second face that shares the ridge and descends toward -y. A mesh roof's faces
+are the mesh's flat surfaces (facets): each keeps its frame (origin at the
+lower corner of its bounding rectangle in the facet plane, ``up`` the slope,
+``across`` level, ``normal`` out of the snow side) and its triangles, which
+the contact uses. This module knows nothing of the scenario schema: ``scene``
+builds a :class:`RoofGeometry` from it, the run writes it into its folder
+(``io.geometry``), and everything downstream reads it from there.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,6 +30,17 @@ class RoofGeometry:
     normal : (F, 3) float64 [-]  unit outward normal (snow side)
     length : (F,)   float64 [m]  eave to ridge along the slope
     width  : (F,)   float64 [m]  along the eave
+
+    A mesh roof adds (empty on the built-in roofs; ``is_mesh`` tells):
+
+    tri           : (T, 3, 3) float64 [m]  triangle corners
+    tri_face      : (T,)      int64        the face (facet) of each triangle
+    face_is_roof  : (F,)      bool         holds snow (walls, gables: False)
+    face_group    : (F,)      int64        surface of each face, into ``groups``
+    groups        : (G,)      str          surface names (OBJ g/o, STL solid)
+    group_material: (G,)      str          material of each surface
+    eave_segments : (E, 2, 3) float64 [m]  the eave lines (open lower edges
+                    of roof faces)
     """
 
     origin: NDArray[np.float64]
@@ -35,19 +49,60 @@ class RoofGeometry:
     normal: NDArray[np.float64]
     length: NDArray[np.float64]
     width: NDArray[np.float64]
+    tri: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3, 3)))
+    tri_face: NDArray[np.int64] = field(
+        default_factory=lambda: np.zeros(0, dtype=np.int64)
+    )
+    face_is_roof: NDArray[np.bool_] | None = None
+    face_group: NDArray[np.int64] | None = None
+    groups: NDArray[np.str_] | None = None
+    group_material: NDArray[np.str_] | None = None
+    eave_segments: NDArray[np.float64] | None = None
+
+    def __post_init__(self) -> None:
+        nf = self.n_faces
+        defaults = {
+            "face_is_roof": np.ones(nf, dtype=np.bool_),
+            "face_group": np.arange(nf, dtype=np.int64),
+            "groups": np.array([f"face{f}" for f in range(nf)], dtype=np.str_),
+            "group_material": np.array(["roof"] * nf, dtype=np.str_),
+            "eave_segments": np.stack(
+                [self.origin, self.origin + self.width[:, None] * self.across], axis=1
+            ),
+        }
+        for name, value in defaults.items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
 
     @property
     def n_faces(self) -> int:
         return int(self.origin.shape[0])
 
     @property
+    def is_mesh(self) -> bool:
+        """A triangle-mesh roof (contact with its triangles), not built-in faces."""
+        return int(self.tri.shape[0]) > 0
+
+    @property
+    def roof_faces(self) -> NDArray[np.int64]:
+        """Indices of the faces that hold snow."""
+        return np.flatnonzero(self.face_is_roof)
+
+    @property
     def eave_height(self) -> float:
-        """z of the first face's eave [m]."""
+        """z of the first face's eave [m]; a mesh: of its longest eave line."""
+        if self.is_mesh:
+            seg = self.eave_segments
+            longest = np.argmax(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1))
+            return float(seg[longest, :, 2].mean())
         return float(self.origin[0, 2])
 
     @property
     def eave_length(self) -> float:
-        """Length of the first face's eave line [m]."""
+        """Length of the first face's eave line [m]; a mesh: of all its eaves."""
+        if self.is_mesh:
+            seg = self.eave_segments
+            return float(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1).sum())
         return float(self.width[0])
 
     def local(self, face: int, points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -68,6 +123,8 @@ class RoofGeometry:
         )
 
     def ridge_height(self) -> float:
+        if self.is_mesh:
+            return float(self.tri[self.face_is_roof[self.tri_face]][..., 2].max())
         return float(self.origin[0, 2] + self.length[0] * self.up[0, 2])
 
     def corners(self, face: int) -> NDArray[np.float64]:
@@ -77,7 +134,11 @@ class RoofGeometry:
         return np.array([o, o + w * a, o + w * a + length * u, o + length * u])
 
     def outlines(self) -> list[NDArray[np.float64]]:
-        """(5, 2) closed x-y outline of each face (plan view)."""
+        """(5, 2) closed x-y outline of each face (plan view); a mesh: (4, 2)
+        of each roof triangle."""
+        if self.is_mesh:
+            tri = self.tri[self.face_is_roof[self.tri_face]]
+            return [np.vstack([t, t[:1]])[:, :2] for t in tri]
         return [
             np.vstack([self.corners(f), self.corners(f)[:1]])[:, :2]
             for f in range(self.n_faces)
@@ -85,7 +146,10 @@ class RoofGeometry:
 
     def covers(self, x: NDArray[np.float64]) -> NDArray[np.bool_]:
         """(N,) True where a centre projects inside a face and lies above its
-        plane: the frames' ``on_roof`` (DESIGN §8)."""
+        plane: the frames' ``on_roof`` (DESIGN §8). A mesh: inside a roof
+        triangle seen along its face's normal, above its plane."""
+        if self.is_mesh:
+            return self._covers_mesh(np.asarray(x, dtype=np.float64))
         inside = np.zeros(len(x), dtype=np.bool_)
         for f in range(self.n_faces):
             loc = self.local(f, x)
@@ -98,15 +162,40 @@ class RoofGeometry:
             )
         return inside
 
-    def arrays(self) -> dict[str, NDArray[np.float64]]:
+    def _covers_mesh(self, x: NDArray[np.float64], chunk: int = 4096):
+        inside = np.zeros(len(x), dtype=np.bool_)
+        keep = self.face_is_roof[self.tri_face]
+        tri, face = self.tri[keep], self.tri_face[keep]
+        n = self.normal[face]  # (T, 3)
+        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+        # edge normals in each triangle's plane, pointing inward
+        e = [np.cross(n, b - a), np.cross(n, c - b), np.cross(n, a - c)]
+        corners = (a, b, c)
+        for lo in range(0, len(x), chunk):
+            p = x[lo : lo + chunk, None, :]  # (M, 1, 3)
+            ok = np.einsum("mtk,tk->mt", p - a, n) > 0.0
+            for k in range(3):
+                ok &= np.einsum("mtk,tk->mt", p - corners[k], e[k]) >= 0.0
+            inside[lo : lo + chunk] = ok.any(axis=1)
+        return inside
+
+    def arrays(self) -> dict[str, NDArray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
     def from_arrays(cls, arrays: dict[str, NDArray]) -> RoofGeometry:
+        """From :meth:`arrays` (a geometry.npz); fields a file lacks get
+        their defaults (a run of the built-in roofs before mesh roofs)."""
+        dtypes = {"tri_face": np.int64, "face_is_roof": np.bool_,
+                  "face_group": np.int64, "groups": np.str_,
+                  "group_material": np.str_}  # fmt: skip
         return cls(
             **{
-                f.name: np.ascontiguousarray(arrays[f.name], dtype=np.float64)
+                f.name: np.ascontiguousarray(
+                    arrays[f.name], dtype=dtypes.get(f.name, np.float64)
+                )
                 for f in fields(cls)
+                if f.name in arrays
             }
         )
 

@@ -30,7 +30,12 @@ def write_geometry(
     if ground not in GROUND_KINDS:
         raise ValueError(f"ground {ground!r}: one of {GROUND_KINDS}")
     buf = io.BytesIO()
-    np.savez(buf, kind=np.array("faces"), ground=np.array(ground), **roof.arrays())
+    np.savez(
+        buf,
+        kind=np.array("mesh" if roof.is_mesh else "faces"),
+        ground=np.array(ground),
+        **roof.arrays(),
+    )
     path = Path(run_dir) / GEOMETRY_FILE
     write_bytes(path, buf.getvalue())
     return path
@@ -44,7 +49,7 @@ def load_geometry(run_dir: str | Path) -> RoofGeometry:
         try:
             with np.load(path, allow_pickle=False) as data:
                 return RoofGeometry.from_arrays(
-                    {k: data[k] for k in data.files if k != "ground"}
+                    {k: data[k] for k in data.files if k not in ("ground", "kind")}
                 )
         except (OSError, ValueError, KeyError) as exc:
             raise RunFolderError(f"{path}: unreadable ({exc})") from None

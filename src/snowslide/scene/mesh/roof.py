@@ -198,3 +198,43 @@ def roof_from_geometry(geometry, source: str = "<built-in roof>") -> TriangleRoo
     return roof_from_arrays(
         np.array(verts), tris, names, np.array(index, np.int32), source=source
     )
+
+
+def roof_geometry(roof: TriangleRoof):
+    """The run's :class:`~snowslide.geometry.RoofGeometry` of a mesh roof.
+
+    One face per facet: its frame (up the slope, level across, the normal),
+    origin at the lower corner of the facet's bounding rectangle in that
+    frame, so ``local`` measures up-slope from the facet's lowest point (its
+    eave on a roof facet); its triangles; the eave lines of the roof facets.
+    """
+    from snowslide.geometry import RoofGeometry
+
+    up = -roof.facet_downslope
+    across = roof.facet_across
+    tri = roof.vertices[roof.triangles]  # (T, 3, 3)
+    nf = roof.n_facets
+    origin = np.zeros((nf, 3))
+    length = np.zeros(nf)
+    width = np.zeros(nf)
+    for f in range(nf):
+        pts = tri[roof.tri_facet == f].reshape(-1, 3) - roof.facet_point[f]
+        a, s = pts @ across[f], pts @ up[f]
+        origin[f] = roof.facet_point[f] + a.min() * across[f] + s.min() * up[f]
+        length[f], width[f] = np.ptp(s), np.ptp(a)
+    eaves = [e for f, e in enumerate(roof.facet_eave_edges) if roof.facet_is_roof[f]]
+    return RoofGeometry(
+        origin=origin,
+        up=np.ascontiguousarray(up),
+        across=np.ascontiguousarray(across),
+        normal=np.ascontiguousarray(roof.facet_normal),
+        length=length,
+        width=width,
+        tri=np.ascontiguousarray(tri),
+        tri_face=roof.tri_facet.astype(np.int64),
+        face_is_roof=roof.facet_is_roof.copy(),
+        face_group=roof.facet_group.astype(np.int64),
+        groups=np.array(roof.groups, dtype=np.str_),
+        group_material=np.array(roof.group_material, dtype=np.str_),
+        eave_segments=np.concatenate(eaves) if eaves else np.zeros((0, 2, 3)),
+    )
