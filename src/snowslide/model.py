@@ -11,6 +11,7 @@ the State.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -140,6 +141,9 @@ class RoofSurfaces:
     mu_s, mu_k, mu_wet : (F,) float64  static, kinetic and wet friction [-]
     freeze             : (F,) float64  [Pa] freeze-bond shear strength
     glide              : (F,) float64  [Pa s/m] glide viscosity when wet
+    adhesion           : (F,) float64  [Pa] dry adhesion stress of the
+                         surface's material, NaN: the particles' own (Eq. 10
+                         of their moisture, or ``roof.adhesion``)
     """
 
     mu_s: NDArray[np.float64]
@@ -147,6 +151,11 @@ class RoofSurfaces:
     mu_wet: NDArray[np.float64]
     freeze: NDArray[np.float64]
     glide: NDArray[np.float64]
+    adhesion: NDArray[np.float64] | None = None
+
+    def __post_init__(self) -> None:
+        if self.adhesion is None:
+            object.__setattr__(self, "adhesion", np.full(len(self.mu_s), np.nan))
 
     @classmethod
     def uniform(cls, n_faces: int, mu_s, mu_k, mu_wet, freeze, glide) -> RoofSurfaces:
@@ -154,9 +163,21 @@ class RoofSurfaces:
         return cls(*(np.full(n_faces, float(v)) for v in (mu_s, mu_k, mu_wet, freeze,
                                                           glide)))  # fmt: skip
 
+    @classmethod
+    def of_materials(cls, materials) -> RoofSurfaces:
+        """One surface per :class:`~snowslide.config.materials.RoofMaterial`."""
+
+        def col(key):
+            return np.array([getattr(m, key) for m in materials], dtype=np.float64)
+
+        adhesion = [np.nan if m.adhesion is None else m.adhesion for m in materials]
+        return cls(col("mu_static"), col("mu_kinetic"), col("mu_wet"),
+                   col("freeze_strength"), col("glide_viscosity"),
+                   np.array(adhesion, dtype=np.float64))  # fmt: skip
+
     def arrays(self) -> dict[str, NDArray[np.float64]]:
         return {k: getattr(self, k) for k in ("mu_s", "mu_k", "mu_wet", "freeze",
-                                              "glide")}  # fmt: skip
+                                              "glide", "adhesion")}  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,6 +198,11 @@ class Model:
                       of roof_law's friction, wet = kinetic, no freeze bond or
                       glide
     gravity         : [m/s^2] magnitude, along -z
+    triangle_grid   : a mesh roof's triangles per cell (scene.mesh.grid's
+                      TriangleGrid: lo, shape, cell_ptr, cell_tri), listing
+                      every triangle within ``triangle_cell / 2`` of a cell;
+                      None for the built-in roofs
+    triangle_cell   : [m] its cell edge (>= 2 x the largest radius)
     """
 
     radius: NDArray[np.float64]
@@ -191,6 +217,8 @@ class Model:
     roof: RoofGeometry
     surfaces: RoofSurfaces | None = None
     gravity: float = GRAVITY
+    triangle_grid: Any = None
+    triangle_cell: float = 1.0
     inertia: NDArray[np.float64] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -204,3 +232,12 @@ class Model:
     @property
     def n(self) -> int:
         return int(self.radius.shape[0])
+
+    def grid_arrays(self) -> dict[str, NDArray]:
+        """The triangle grid's arrays by kernel name (empty for built-in roofs)."""
+        g = self.triangle_grid
+        if g is None:
+            return {"lo": np.zeros(3), "shape": np.ones(3, dtype=np.int64),
+                    "ptr": np.zeros(2, dtype=np.int64),
+                    "tri": np.zeros(0, dtype=np.int32)}  # fmt: skip
+        return {"lo": g.lo, "shape": g.shape, "ptr": g.cell_ptr, "tri": g.cell_tri}

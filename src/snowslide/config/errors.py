@@ -27,6 +27,8 @@ def check_known_keys(
             raise ScenarioError(unknown("section", section, names))
         if not isinstance(body, dict):
             raise ScenarioError(f"[{section}] must be a table of keys, got {body!r}")
+        if not hasattr(sections[section], "model_fields"):
+            continue  # a table of named tables ([materials.NAME]): checked later
         allowed = list(sections[section].model_fields)
         for key in body:
             if key not in allowed:

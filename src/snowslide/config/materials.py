@@ -1,14 +1,22 @@
-"""Roof materials: static sliding angles of snow measured in the lab (DESIGN §3a).
+"""Roof materials: static sliding angles of snow measured in the lab and the
+interface of a thawing pack, per material, with sources (DESIGN §3a, §4, §10, §11).
 
 ``mu_s = tan(angle)``; the kinetic coefficient is taken as 0.8 mu_s, the usual
 static/kinetic ratio of snow on smooth solids. Painted steel: NIED's mu = 0.08
 for new painted steel; membranes: NRC Canada's lab sliding angles (PVC 6 deg,
 TPO 15, EPDM 20, metal 22, modified bitumen 57); see docs/references.md.
+The built-in roofs take one material (``roof.material``); each surface of a
+mesh roof names its own (OBJ ``usemtl``), and ``[materials.NAME]`` overrides
+any value (:func:`resolve_material`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
+
+from snowslide.errors import ScenarioError
 
 ROOF_MATERIALS: dict[str, float] = {
     "painted_steel": math.degrees(math.atan(0.08)),
@@ -17,6 +25,12 @@ ROOF_MATERIALS: dict[str, float] = {
     "epdm": 20.0,
     "metal": 22.0,
     "modified_bitumen": 57.0,
+    # assigned, not measured: a standing-seam panel is painted steel sheet
+    # (NRC's painted metal profile); shingles are bituminous and granular,
+    # the nearest measured surface is modified bitumen (Taylor 1984: shingled
+    # test roofs kept more snow than smooth metal ones as the slope grew)
+    "standing_seam_metal": 22.0,
+    "asphalt_shingle": 57.0,
 }
 KINETIC_OVER_STATIC = 0.8
 
@@ -32,6 +46,8 @@ WET_FRICTION: dict[str, float] = {
     "epdm": 0.15,
     "metal": 0.1,
     "modified_bitumen": 0.6,
+    "standing_seam_metal": 0.1,
+    "asphalt_shingle": 0.6,
 }
 # Freeze-bond shear strength [Pa] of snow frozen onto the roof: ice on roofing
 # holds 0.1-1 MPa at -4...-8 C and more on rougher surfaces (direct shear,
@@ -46,6 +62,8 @@ FREEZE_STRENGTH: dict[str, float] = {
     "epdm": 8.0e3,
     "metal": 6.0e3,
     "modified_bitumen": 2.0e4,
+    "standing_seam_metal": 6.0e3,
+    "asphalt_shingle": 2.0e4,
 }
 # Glide viscosity [Pa s/m] of a wet interface, tau = mu_wet N + eta_g v: a
 # stated calibration, not a measurement: on a 40 degree roof 0.3 m of wet
@@ -58,4 +76,171 @@ GLIDE_VISCOSITY: dict[str, float] = {
     "epdm": 2.0e6,
     "metal": 2.0e6,
     "modified_bitumen": 6.0e6,
+    "standing_seam_metal": 2.0e6,
+    "asphalt_shingle": 6.0e6,
 }
+
+_SOURCES = {
+    "painted_steel": "NIED: new painted steel, mu = 0.08",
+    "pvc": "NRC: PVC membrane, 6 deg",
+    "tpo": "NRC: TPO membrane, 15 deg",
+    "epdm": "NRC: EPDM membrane, 20 deg",
+    "metal": "NRC: painted metal profile, 22 deg",
+    "modified_bitumen": "NRC: modified bitumen membrane, 57 deg",
+    "standing_seam_metal": "assigned: NRC painted metal profile, 22 deg",
+    "asphalt_shingle": "estimate: as modified bitumen (57 deg); Taylor 1984",
+}
+_EST = {
+    "mu_kinetic": "estimate: 0.8 mu_s (KINETIC_OVER_STATIC); no kinetic data",
+    "mu_wet": "estimate: WET_FRICTION (meltwater film), at most mu_kinetic",
+    "adhesion": "paper Eq. (10) of the moisture, read as a stress (DESIGN §4)",
+    "freeze_strength": "estimate: ~2 % of ice-on-roofing shear strength "
+    "(Frontiers 2022), FREEZE_STRENGTH",
+    "glide_viscosity": "stated calibration: ~1 m/h wet glide on 40 deg "
+    "(GLIDE_VISCOSITY)",
+}
+# the keys of a [materials.NAME] table besides "like"
+VALUE_KEYS = (
+    "mu_static", "mu_kinetic", "mu_wet", "adhesion", "freeze_strength",
+    "glide_viscosity",
+)  # fmt: skip
+_LIMITS = {"adhesion": 1.0e5, "freeze_strength": 1.0e7, "glide_viscosity": 1.0e12}
+
+
+@dataclass(slots=True, frozen=True)
+class RoofMaterial:
+    """Snow-roof interface values of one material (DESIGN §4).
+
+    sliding_angle_deg : lab sliding angle of snow [deg]; mu_static = tan of it
+    mu_static, mu_kinetic : dry friction while stuck / once slipping [-]
+    mu_wet            : friction with meltwater at the base [-]
+    adhesion          : dry adhesion shear stress [Pa], or None for Eq. (10)
+                        of each particle's moisture
+    freeze_strength   : shear strength of the snow's freeze bond [Pa]
+    glide_viscosity   : viscous glide of a wet interface [Pa s/m]
+    sources           : field name -> source, or "estimate: ..."
+    """
+
+    name: str
+    sliding_angle_deg: float
+    mu_static: float
+    mu_kinetic: float
+    mu_wet: float
+    adhesion: float | None
+    freeze_strength: float
+    glide_viscosity: float
+    sources: Mapping[str, str]
+
+
+def table_material(name: str) -> RoofMaterial:
+    """The table's values of a material named in :data:`ROOF_MATERIALS`."""
+    angle = ROOF_MATERIALS[name]
+    mu_s = math.tan(math.radians(angle))
+    mu_k = KINETIC_OVER_STATIC * mu_s
+    return RoofMaterial(
+        name=name,
+        sliding_angle_deg=angle,
+        mu_static=mu_s,
+        mu_kinetic=mu_k,
+        mu_wet=min(WET_FRICTION[name], mu_k),
+        adhesion=None,
+        freeze_strength=FREEZE_STRENGTH[name],
+        glide_viscosity=GLIDE_VISCOSITY[name],
+        sources={
+            "sliding_angle_deg": _SOURCES[name],
+            "mu_static": "tan(sliding_angle_deg)",
+            **_EST,
+        },
+    )
+
+
+def _value(name: str, key: str, val) -> float:
+    ok = isinstance(val, int | float) and not isinstance(val, bool)
+    hi = 10.0 if key.startswith("mu_") else _LIMITS[key]
+    if not ok or not math.isfinite(val) or not (0.0 <= val <= hi):
+        raise ScenarioError(
+            f"materials.{name}.{key} = {val!r}: allowed a number 0 <= value <= {hi:g}"
+        )
+    return float(val)
+
+
+def resolve_material(name: str, table: Mapping | None = None) -> RoofMaterial:
+    """The material ``name``: the table's, overridden by a ``[materials.NAME]`` table.
+
+    table : keys ``like`` (a table material to start from) and any of
+            VALUE_KEYS; a name not in the table needs ``like`` or the three
+            friction values (the interface then has no freeze bond or glide
+            unless given, and Eq. (10) adhesion). A new mu_static brings
+            mu_kinetic and mu_wet along by the table's ratios unless given.
+    """
+    if table is not None and not isinstance(table, Mapping):
+        raise ScenarioError(
+            f"[materials.{name}] must be a table of keys, got {table!r}"
+        )
+    table = dict(table or {})
+    unknown = sorted(set(table) - {"like", *VALUE_KEYS})
+    if unknown:
+        raise ScenarioError(
+            f"materials.{name}.{unknown[0]}: unknown key; allowed like, "
+            + ", ".join(VALUE_KEYS)
+        )
+    like = table.pop("like", name if name in ROOF_MATERIALS else None)
+    if like is not None and like not in ROOF_MATERIALS:
+        raise ScenarioError(
+            f"materials.{name}.like = {like!r}: allowed " + ", ".join(ROOF_MATERIALS)
+        )
+    if like is None:
+        if "mu_static" not in table:
+            raise ScenarioError(
+                f"material {name!r} is not in the roof-material table "
+                f"({', '.join(ROOF_MATERIALS)}): give [materials.{name}] a "
+                f"'like' or at least mu_static"
+            )
+        base = RoofMaterial(name, float("nan"), 0.0, 0.0, 0.0, None, 0.0, 0.0, {})
+    else:
+        base = replace(table_material(like), name=name)
+    values: dict = {k: _value(name, k, v) for k, v in table.items()}
+    if "mu_static" in values:  # friction not given follows the new mu_static
+        mu_s = values["mu_static"]
+        values.setdefault("mu_kinetic", KINETIC_OVER_STATIC * mu_s)
+        wet_share = base.mu_wet / base.mu_kinetic if base.mu_kinetic > 0 else 1.0
+        values.setdefault("mu_wet", wet_share * values["mu_kinetic"])
+        values["sliding_angle_deg"] = math.degrees(math.atan(mu_s))
+    out = replace(
+        base,
+        **values,
+        sources={**base.sources, **{k: f"materials.{name}.{k}" for k in table}},
+    )
+    if out.mu_kinetic > out.mu_static:
+        raise ScenarioError(
+            f"materials.{name}: mu_kinetic = {out.mu_kinetic:g} > mu_static = "
+            f"{out.mu_static:g}: kinetic friction must not exceed static"
+        )
+    if out.mu_wet > out.mu_kinetic:
+        raise ScenarioError(
+            f"materials.{name}: mu_wet = {out.mu_wet:g} > mu_kinetic = "
+            f"{out.mu_kinetic:g}: meltwater never makes the roof grip more"
+        )
+    return out
+
+
+def resolve_materials(
+    names: Iterable[str], tables: Mapping[str, Mapping], source: str = ""
+) -> dict[str, RoofMaterial]:
+    """Materials of a mesh's surfaces (``group_material``), by name.
+
+    A ``[materials.NAME]`` table no surface uses is an error too (a typo).
+    Errors are one line; with ``source`` (the mesh file) they start with it.
+    """
+    names = list(dict.fromkeys(names))
+    prefix = f"{source}: " if source else ""
+    extra = sorted(set(tables) - set(names))
+    if extra:
+        raise ScenarioError(
+            f"{prefix}[materials.{extra[0]}] names no surface material of the "
+            f"mesh; its materials are {', '.join(map(repr, names))}"
+        )
+    try:
+        return {n: resolve_material(n, tables.get(n)) for n in names}
+    except ScenarioError as exc:
+        raise ScenarioError(f"{prefix}{exc}") from None

@@ -84,7 +84,12 @@ class Simulation(_Section):
 class Roof(_Section):
     """[roof]: geometry, material, friction (7)-(9) and adhesion (10)."""
 
-    shape: Literal["shed", "gable"] = "shed"
+    shape: Literal["shed", "gable", "mesh"] = "shed"
+    # a triangle-mesh roof (shape "mesh", DESIGN §11): OBJ, STL or PLY, its
+    # path relative to the scenario file; metres per mesh unit; its up axis
+    mesh: str = ""
+    mesh_scale: float = Field(1.0, gt=0.0, le=1.0e6)
+    mesh_up: Literal["z", "y"] = "z"
     pitch_deg: float = Field(40.0, gt=0.0, lt=90.0)
     length: float | Literal["auto"] = "auto"  # [m] along the slope, eave to ridge
     width: float | Literal["auto"] = "auto"  # [m] along the eave
@@ -136,6 +141,11 @@ class Roof(_Section):
                     f"roof.{key} = {val!r}: allowed 'auto' or 0 <= value <= "
                     f"{hi:g} {unit}"
                 )
+        if self.shape == "mesh" and not self.mesh:
+            raise ValueError(
+                "roof.mesh = '': roof.shape = 'mesh' needs a mesh file "
+                "(OBJ, STL or PLY, relative to the scenario file)"
+            )
         if self.adhesion != "paper" and not (0.0 <= self.adhesion <= 1.0e5):
             raise ValueError(
                 f"roof.adhesion = {self.adhesion!r}: "
@@ -156,6 +166,12 @@ class Snowpack(_Section):
     # [m] along the slope; < 0 overhangs the eave. Default: the pack caught as it
     # reaches the eave while sliding, 0.4 m of it (about half) past the edge
     eave_gap: float = -0.4
+    # mesh roofs (DESIGN §11): snow depth along each facet's normal [m]
+    # ("auto": nz layers), and the snow past every eave [m], or per surface
+    # {name = metres}; < 0 stops short of the eave (the built-in roofs use
+    # eave_gap)
+    depth: float | Literal["auto"] = "auto"
+    overhang: float | dict[str, float] = 0.0
     # [kg/m^3] Table I "fastened snow" (0.25-0.50 g/cm^3): settled roof snow late
     # enough in a thaw to slide (DESIGN §6 suggests 150-500; see README)
     density_min: float = Field(250.0, ge=30.0, le=917.0)
@@ -325,6 +341,8 @@ class Scenario(_Section):
     output: Output = Output()
     weather: Weather = Weather()
     thermal: Thermal = Thermal()
+    # [materials.NAME]: values of a mesh surface's material (config.materials)
+    materials: dict[str, dict[str, Any]] = {}
 
     @model_validator(mode="after")
     def _duration(self) -> Scenario:
@@ -372,11 +390,12 @@ class Scenario(_Section):
         except (ValueError, RecursionError) as exc:  # ValueError: >4300-digit ints
             what = "nested too deeply" if isinstance(exc, RecursionError) else exc
             raise ScenarioError(f"malformed TOML in {path}: {what}") from None
-        weather = data.get("weather")
-        if isinstance(weather, dict) and isinstance(weather.get("file"), str):
-            file = Path(weather["file"])  # relative to the scenario file
-            if weather["file"] and not file.is_absolute():
-                weather["file"] = str((path.parent / file).resolve())
+        for section, key in (("weather", "file"), ("roof", "mesh")):
+            table = data.get(section)  # files are relative to the scenario file
+            if isinstance(table, dict) and isinstance(table.get(key), str):
+                file = Path(table[key])
+                if table[key] and not file.is_absolute():
+                    table[key] = str((path.parent / file).resolve())
         return cls.from_dict(data)
 
     def with_overrides(self, overrides: dict[str, Any]) -> Scenario:
@@ -384,6 +403,9 @@ class Scenario(_Section):
         data = self.model_dump()
         for dotted, value in overrides.items():
             parts = dotted.split(".")
+            if len(parts) == 3 and parts[0] == "materials" and all(parts):
+                data["materials"].setdefault(parts[1], {})[parts[2]] = value
+                continue
             if len(parts) != 2 or not all(parts):
                 raise ScenarioError(
                     f"override key {dotted!r}: expected section.key, "
@@ -402,15 +424,16 @@ class Scenario(_Section):
     def resolved(self) -> Scenario:
         """Fill every ``"auto"`` that depends on other keys (roof size, friction)."""
         roof = self.roof
+        mesh = roof.shape == "mesh"  # its size is the mesh's (scene.mesh)
         updates: dict[str, Any] = {}
         pack = self.snowpack
         along, across = pack_extent(
             pack.lattice, pack.radius, pack.nx, pack.ny, pack.nz
         )
-        if roof.length == "auto":
+        if roof.length == "auto" and not mesh:
             # a house-sized roof with room above the pack (it fits the pack)
             updates["length"] = round(max(2.5, self.snowpack.eave_gap + along + 0.3), 6)
-        if roof.width == "auto":
+        if roof.width == "auto" and not mesh:
             updates["width"] = round(max(3.0, across + 0.3), 6)
         ground = {
             k: GROUND_DEFAULTS[self.ground.kind][k]
@@ -444,6 +467,8 @@ class Scenario(_Section):
         data["roof"].update(updates)
         data["ground"].update(ground)
         out = Scenario.from_dict(data)
+        if mesh:
+            return out
         length = out.roof.length
         assert length != "auto"
         if self.snowpack.eave_gap + along > length:

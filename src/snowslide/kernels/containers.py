@@ -42,12 +42,13 @@ def _container(name: str, fields: tuple[str, ...], doc: str):
 MODEL_FIELDS = (
     "radius mass inertia bond_ptr bond_j in_ptr in_bond "
     "roof_origin roof_up roof_across roof_normal roof_length roof_width "
-    "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_glide"
+    "roof_tri roof_tri_face tgrid_lo tgrid_shape tgrid_ptr tgrid_tri "
+    "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_glide surf_adhesion"
 ).split()
 PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
     "contact_kt_ratio roof_k roof_zeta roof_kt_ratio mu_static mu_kinetic "
-    "ground_k ground_zeta ground_mu ground_yield skin"
+    "ground_k ground_zeta ground_mu ground_yield skin tgrid_cell"
 ).split()
 LAW_FIELDS = ("k_n", "eta_n", "limit", "cohesion", "adhesion")
 STATE_FIELDS = (
@@ -95,6 +96,7 @@ def kernel_model(model) -> KModel:
         "in_bond": b.in_bond,
         **{f"roof_{k}": v for k, v in roof.arrays().items()},
         **{f"surf_{k}": v for k, v in model.surfaces.arrays().items()},
+        **{f"tgrid_{k}": v for k, v in model.grid_arrays().items()},
     }
     return KModel(*(values[f] for f in MODEL_FIELDS))
 
@@ -121,6 +123,7 @@ def param_values(model, dt: float) -> dict[str, float]:
         "ground_mu": g.mu,
         "ground_yield": g.yield_stress,
         "skin": model.skin,
+        "tgrid_cell": model.triangle_cell,
     }
     return {f: float(values[f]) for f in PARAM_FIELDS}
 

@@ -105,6 +105,14 @@ def finish_pass(model, params, laws, state, work, limit2):
     surf_mu_wet = model.surf_mu_wet
     surf_freeze = model.surf_freeze
     surf_glide = model.surf_glide
+    surf_adhesion = model.surf_adhesion
+    tri = model.roof_tri
+    tri_face = model.roof_tri_face
+    glo = model.tgrid_lo
+    gshape = model.tgrid_shape
+    gptr = model.tgrid_ptr
+    gtri = model.tgrid_tri
+    gcell = params.tgrid_cell
     adhesion = laws.adhesion
     force = work.force
     torque = work.torque
@@ -137,9 +145,11 @@ def finish_pass(model, params, laws, state, work, limit2):
             touch = roof_contact(
                 i, load.force, x=x, v=v, radius=radius, mass=mass, adhesion=adhesion,
                 origin=origin, up=up, across=across, normal=normal, length=length,
-                width=width, law=roof_law, surf_mu_s=surf_mu_s, surf_mu_k=surf_mu_k,
-                surf_mu_wet=surf_mu_wet, surf_freeze=surf_freeze,
-                surf_glide=surf_glide, dt=dt, roof_spring=roof_spring,
+                width=width, tri=tri, tri_face=tri_face, glo=glo, gshape=gshape,
+                gcell=gcell, gptr=gptr, gtri=gtri, law=roof_law, surf_mu_s=surf_mu_s,
+                surf_mu_k=surf_mu_k, surf_mu_wet=surf_mu_wet, surf_freeze=surf_freeze,
+                surf_glide=surf_glide, surf_adhesion=surf_adhesion, dt=dt,
+                roof_spring=roof_spring,
                 roof_stuck=roof_stuck, roof_face=roof_face, roof_state=roof_state,
             )  # fmt: skip
             f = ground_contact(

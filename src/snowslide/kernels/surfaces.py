@@ -1,9 +1,20 @@
-"""Per-particle contacts with the roof faces and the ground (DESIGN §4, §5):
+"""Per-particle contacts with the roof faces and the ground (DESIGN §4, §5, §11):
 pick the face, call the law (physics.roof, physics.ground), keep the springs.
-Called by pass 2 for its own particle only, with arrays by keyword."""
+Called by pass 2 for its own particle only, with arrays by keyword.
+
+A mesh roof (``tri`` not empty) is its flat surfaces (faces), each made of
+triangles: a particle's first surface is the one with the nearest point of a
+triangle listed in its cell of the triangle grid (physics.triangle), and it
+keeps its stick spring while it moves over that surface's triangles. A second
+surface pushes too where its nearest point rises above the first's plane (a
+valley's other side, a wall), along its normal and without friction; where it
+does not (a ridge's shared edge, a seam of two surfaces in one plane) it would
+push a second time for the same contact, so it does not.
+"""
 
 from __future__ import annotations
 
+import math
 from collections import namedtuple
 
 from numba import njit
@@ -17,10 +28,22 @@ from snowslide.physics.roof import (
     WET,
     FacePoint,
     Surface,
+    facet_point,
     nearest_on_face,
     roof_force,
+    second_surface_force,
 )
-from snowslide.physics.vector import add, row, set_row
+from snowslide.physics.triangle import FACE, closest_on_triangle
+from snowslide.physics.vector import add, dot, row, set_row, sub
+
+# [r^2] a face point wins a tie with an edge point of the same surface closer
+# by less than this: over an internal edge both are the same point, and the
+# face's own normal is exact (no rounding of (p - q) / |p - q|)
+FACE_TIE = 1.0e-9
+# [r] a second surface acts only if its nearest point rises this far above
+# the first's plane: far above rounding (1e-16 of the coordinates), far below
+# any real valley (a 1-degree valley rises 0.017 of the distance)
+RISE = 1.0e-6
 
 # the face a particle touches (-1: none) and its FacePoint
 Touch = namedtuple("Touch", ["face", "point"])
@@ -46,18 +69,115 @@ def nearest_face(p, r, origin, up, across, normal, length, width):
     return Touch(best, best_pt)
 
 
+# a mesh particle's first surface and its FacePoint, and a second surface
+# that pushes too (-1: none) and its FacePoint
+MeshTouch = namedtuple("MeshTouch", ["face", "point", "face2", "point2"])
+
+
+@njit(**JIT_INLINE)
+def grid_cell(p, lo, shape, cell):
+    """Linear index of the triangle-grid cell holding p, -1 outside the grid."""
+    c = 0
+    for a in range(3):
+        k = math.floor((p[a] - lo[a]) / cell)
+        if not (0.0 <= k < shape[a]):  # also False for a non-finite p
+            return -1
+        c = c * shape[a] + int(k)
+    return c
+
+
+@njit(**JIT_INLINE)
+def _closest(p, tri, t):
+    return closest_on_triangle(
+        p[0], p[1], p[2], tri[t, 0, 0], tri[t, 0, 1], tri[t, 0, 2],
+        tri[t, 1, 0], tri[t, 1, 1], tri[t, 1, 2], tri[t, 2, 0], tri[t, 2, 1],
+        tri[t, 2, 2],
+    )  # fmt: skip
+
+
+@njit(**JIT_INLINE)
+def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gtri):
+    """:data:`MeshTouch` of the surfaces within r of the centre p (module
+    docstring): the triangles listed in p's grid cell (CSR gptr / gtri), the
+    nearest point of each (Ericson's Voronoi regions)."""
+    none = FacePoint(r, (0.0, 0.0, 0.0), False)
+    c = grid_cell(p, glo, gshape, gcell)
+    if c < 0:
+        return MeshTouch(-1, none, -1, none)
+    # scalars, not tuples, in the loops: numba's parallel array analysis
+    # misreads a tuple assigned in a loop as an array shape
+    r2 = r * r
+    best = -1
+    key1 = math.inf
+    q1x = q1y = q1z = 0.0
+    on_face = False
+    for k in range(gptr[c], gptr[c + 1]):
+        t = gtri[k]
+        tp = _closest(p, tri, t)
+        key = tp.d2 - (FACE_TIE * r2 if tp.feature == FACE else 0.0)
+        if tp.d2 < r2 and key < key1:
+            best = t
+            key1 = key
+            q1x = tp.qx
+            q1y = tp.qy
+            q1z = tp.qz
+            on_face = tp.feature == FACE
+    if best < 0:
+        return MeshTouch(-1, none, -1, none)
+    f1 = tri_face[best]
+    n1 = row(normal, f1)
+    q1 = (q1x, q1y, q1z)
+    point = facet_point(p, q1, on_face, n1)
+    side = 1.0 if dot(sub(p, q1), n1) >= 0.0 else -1.0
+    second = -1
+    d2_2 = r2
+    q2x = q2y = q2z = 0.0
+    on_face2 = False
+    for k in range(gptr[c], gptr[c + 1]):
+        t = gtri[k]
+        if tri_face[t] == f1:
+            continue
+        tp = _closest(p, tri, t)
+        rise = side * ((tp.qx - q1x) * n1[0] + (tp.qy - q1y) * n1[1]
+                       + (tp.qz - q1z) * n1[2])  # fmt: skip
+        if tp.d2 < d2_2 and rise > RISE * r:
+            second = t
+            d2_2 = tp.d2
+            q2x = tp.qx
+            q2y = tp.qy
+            q2z = tp.qz
+            on_face2 = tp.feature == FACE
+    if second < 0:
+        return MeshTouch(f1, point, -1, none)
+    f2 = tri_face[second]
+    point2 = facet_point(p, (q2x, q2y, q2z), on_face2, row(normal, f2))
+    return MeshTouch(f1, point, f2, point2)
+
+
 @njit(**JIT_INLINE)
 def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
-                 length, width, law, surf_mu_s, surf_mu_k, surf_mu_wet,
-                 surf_freeze, surf_glide, dt, roof_spring, roof_stuck, roof_face,
+                 length, width, tri, tri_face, glo, gshape, gcell, gptr, gtri, law,
+                 surf_mu_s, surf_mu_k, surf_mu_wet, surf_freeze, surf_glide,
+                 surf_adhesion, dt, roof_spring, roof_stuck, roof_face,
                  roof_state):  # fmt: skip
     """:data:`Contact`: f plus the roof's force (RoofLaw ``law``, the face's
     surface arrays ``surf_*``) on particle i; keeps its stick spring, face and
     interface. The spring is reset when the particle leaves a face or moves
     to another one. A slip ends the stick and breaks an adhesion or freeze
-    bond; a dry contact at rest relative to the roof sticks again."""
+    bond; a dry contact at rest relative to the roof sticks again. A mesh
+    roof (``tri`` not empty): its surfaces are the faces, found through the
+    triangle grid (``glo``, ``gshape``, ``gcell``, ``gptr``, ``gtri``), and a
+    second surface adds its normal force (module docstring)."""
     r = radius[i]
-    touch = nearest_face(row(x, i), r, origin, up, across, normal, length, width)
+    p = row(x, i)
+    if tri.shape[0] > 0:
+        mesh = nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell,
+                                  gptr, gtri)  # fmt: skip
+        touch = Touch(mesh.face, mesh.point)
+        if mesh.face2 >= 0:
+            f = add(f, second_surface_force(mesh.point2, row(v, i), r, mass[i], law))
+    else:
+        touch = nearest_face(p, r, origin, up, across, normal, length, width)
     fc = touch.face
     if fc < 0 or fc != roof_face[i]:
         roof_spring[i, 0] = roof_spring[i, 1] = roof_spring[i, 2] = 0.0
@@ -68,8 +188,10 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
         surf_mu_s[fc], surf_mu_k[fc], surf_mu_wet[fc], surf_freeze[fc], surf_glide[fc]
     )
     state = roof_state[i]
+    stress = surf_adhesion[fc]  # NaN: the particle's own adhesion
+    f_a = adhesion[i] if math.isnan(stress) else stress * math.pi * r * r
     res = roof_force(
-        touch.point, row(v, i), r, mass[i], adhesion[i], roof_stuck[i] != 0, state,
+        touch.point, row(v, i), r, mass[i], f_a, roof_stuck[i] != 0, state,
         law, surface, dt, row(roof_spring, i),
     )  # fmt: skip
     set_row(roof_spring, i, res.spring)

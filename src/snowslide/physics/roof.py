@@ -142,3 +142,33 @@ def roof_force(contact, v, r, m, adhesion, stuck, interface, law, surface, dt, u
     drag = surface.glide * math.pi * r * r if interface == WET else 0.0
     resting = dot(vt, vt) < STICK_SPEED * STICK_SPEED
     return RoofForce(add(scale(fn, n), ft.force), ft.spring, ft.slipped, drag, resting)
+
+
+@njit(**JIT_INLINE)
+def facet_point(p, q, feature_is_face, face_normal):
+    """:data:`FacePoint` of a centre p whose nearest point of a mesh surface
+    is q (3-tuples). On a face (the nearest point inside a triangle) the
+    normal is the surface's, on p's side, and the distance |(p - q) . n|, as
+    :func:`nearest_on_face` over a face; on an edge or a vertex, the unit
+    vector from q to p and |p - q|. A centre on the surface: distance inf."""
+    e = sub(p, q)
+    if feature_is_face:
+        h = dot(e, face_normal)
+        side = 1.0 if h >= 0.0 else -1.0
+        return FacePoint(abs(h), scale(side, face_normal), True)
+    d = math.sqrt(dot(e, e))
+    if d == 0.0:
+        return FacePoint(math.inf, (0.0, 0.0, 0.0), False)
+    return FacePoint(d, (e[0] / d, e[1] / d, e[2] / d), False)
+
+
+@njit(**JIT_INLINE)
+def second_surface_force(contact, v, r, m, law):
+    """Normal force [N] (3-tuple) of a second mesh surface a particle touches
+    (a valley's other side, a wall beside a roof): the roof's penalty
+    spring-dashpot along its normal, no friction (the particle's stick
+    spring is its first surface's; DESIGN §11)."""
+    n = contact.normal
+    eta = 2.0 * law.zeta * math.sqrt(m * law.k)
+    fn = contact_normal_force(r - contact.distance, -dot(v, n), law.k, eta)
+    return scale(fn, n)

@@ -49,14 +49,22 @@ def build_bonds(
     point 3: density varies at random, so the springs do).
 
     lattice, frame : the S1 lattice and its pack frame (3, 3) (rows: across
-                     the eave, up the slope, normal to the roof), for each
-                     bond's neighbour class (physics.calibration); None: the
-                     bonds are not calibrated (particles placed by hand)
+                     the eave, up the slope, normal to the roof), or one
+                     frame per particle (N, 3, 3) (a mesh roof's facets: a
+                     bond takes its first particle's), for each bond's
+                     neighbour class (physics.calibration); None: the bonds
+                     are not calibrated (particles placed by hand)
     """
     i, j, d = bonded_pairs(x, radius, bonds.extension)
     jitter = 1.0 + bonds.randomness * rng.uniform(-1.0, 1.0, size=len(i))
     classes = None
     if lattice is not None and frame is not None:
         axis = (x[j] - x[i]) / d[:, None]
-        classes = bond_class(axis @ np.asarray(frame).T, lattice)
+        frame = np.asarray(frame)
+        local = (
+            axis @ frame.T
+            if frame.ndim == 2
+            else np.einsum("bk,bjk->bj", axis, frame[i])
+        )
+        classes = bond_class(local, lattice)
     return BondTopology.from_pairs(len(x), i, j, d, jitter, classes)

@@ -64,10 +64,15 @@ def build_model(
     bonds: BondTopology,
     roof: RoofGeometry,
     lattice: str | None = None,
+    surfaces: RoofSurfaces | None = None,
+    triangle_grid=None,
+    triangle_cell: float = 1.0,
 ) -> Model:
     """The Model of particles with these radii [m] and masses [kg] (resolved
     scenario: friction and roof size filled in); ``lattice``: S1's lattice,
-    whose calibration the bond strengths get."""
+    whose calibration the bond strengths get; ``surfaces``: a mesh roof's
+    per-face materials (default: every face of ``[roof]``'s), and its
+    triangle grid and cell [m]."""
     sc = scenario
     c, r, g = sc.contact, sc.roof, sc.ground
     return Model(
@@ -97,20 +102,28 @@ def build_model(
         ),
         skin=c.skin * float(radius.max()),
         roof=roof,
-        surfaces=RoofSurfaces.uniform(
+        surfaces=surfaces
+        if surfaces is not None
+        else RoofSurfaces.uniform(
             roof.n_faces,
             float(r.mu_static),
             float(r.mu_kinetic),
             float(r.mu_wet),
             float(r.freeze_strength),
             float(r.glide_viscosity),
-        ),  # fmt: skip
+        ),
+        triangle_grid=triangle_grid,
+        triangle_cell=triangle_cell,
     )
 
 
 def build_scene(scenario: Scenario) -> Scene:
     """S1: the resolved scenario's roof, particles and bonds, from its seed."""
     scenario = scenario.resolved()
+    if scenario.roof.shape == "mesh":
+        from snowslide.scene.meshscene import build_mesh_scene
+
+        return build_mesh_scene(scenario)
     pack = scenario.snowpack
     roof = build_roof(scenario.roof)
     rng = np.random.default_rng(scenario.simulation.seed)

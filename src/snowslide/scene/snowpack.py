@@ -55,12 +55,20 @@ def density_field(
     the bottom); noise is uniform in [0, 1]. Their weighted mean maps linearly
     onto [density_min, density_max].
     """
-    u = _unit_coords(local)
+    return density_of_units(_unit_coords(local), pack, rng)
+
+
+def density_of_units(
+    u: NDArray[np.float64], pack: Snowpack, rng: np.random.Generator
+) -> NDArray[np.float64]:
+    """:func:`density_field` of unit coordinates (N, 3) in [0, 1]: across the
+    width, up the slope from the eave, up from the bottom layer (a mesh
+    roof's facets measure them from their own eave and ridge, DESIGN §11)."""
     scores = (
         pack.density_width_weight * (1.0 - (2.0 * u[:, 0] - 1.0) ** 2)
         + pack.density_slope_weight * (1.0 - u[:, 1])
         + pack.density_depth_weight * (1.0 - u[:, 2])
-        + pack.density_noise * rng.uniform(0.0, 1.0, size=len(local))
+        + pack.density_noise * rng.uniform(0.0, 1.0, size=len(u))
     )
     total = (
         pack.density_width_weight
@@ -90,9 +98,17 @@ def moisture_field(
             hi[2] - local[:, 2],
         ]
     )
-    depth = dist / dist.max() if dist.max() > 0.0 else np.zeros(len(local))
+    return moisture_of_depth(dist, pack, rng)
+
+
+def moisture_of_depth(
+    dist: NDArray[np.float64], pack: Snowpack, rng: np.random.Generator
+) -> NDArray[np.float64]:
+    """:func:`moisture_field` of each particle's distance to the nearest free
+    surface [m] (a mesh roof's: the top, eaves and open edges of its facet)."""
+    depth = dist / dist.max() if dist.max() > 0.0 else np.zeros(len(dist))
     w_d, w_n = pack.moisture_depth_weight, pack.moisture_noise
-    score = (w_d * depth + w_n * rng.uniform(0.0, 1.0, size=len(local))) / (w_d + w_n)
+    score = (w_d * depth + w_n * rng.uniform(0.0, 1.0, size=len(dist))) / (w_d + w_n)
     return pack.moisture_min + (pack.moisture_max - pack.moisture_min) * score
 
 

@@ -1,0 +1,113 @@
+"""S1 on a mesh roof (DESIGN §6, §11): a resolved scenario with ``roof.shape =
+"mesh"`` -> Model + initial State.
+
+The mesh is read (scene.mesh), each surface gets its material
+(config.materials, ``[materials.NAME]``), snow is laid on every roof facet to
+``snowpack.depth`` with the fields of Figs. 1-3 measured on each facet from its
+own eave and ridge (density) and from the facet's free surfaces (moisture),
+and the contact gets a triangle grid of cell 2 r (every triangle within r of a
+cell is listed in it).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from pathlib import Path
+
+import numpy as np
+
+from snowslide.config import Scenario
+from snowslide.config.lattice import lattice_steps
+from snowslide.config.materials import resolve_materials
+from snowslide.model import RoofSurfaces
+from snowslide.scene.bonds import build_bonds
+from snowslide.scene.mesh import lay_snow, load_roof_mesh
+from snowslide.scene.mesh.grid import triangle_grid
+from snowslide.scene.mesh.roof import TriangleRoof, roof_geometry
+from snowslide.scene.snowpack import density_of_units, moisture_of_depth
+from snowslide.state import State
+
+
+@functools.lru_cache(maxsize=8)
+def _load(path: str, mtime: float, scale: float, up: str) -> TriangleRoof:
+    return load_roof_mesh(path, scale, up)
+
+
+def mesh_roof(scenario: Scenario) -> TriangleRoof:
+    """The scenario's roof mesh (read once per file version and units)."""
+    r = scenario.roof
+    try:
+        mtime = os.stat(r.mesh).st_mtime
+    except OSError:
+        mtime = -1.0  # load_roof_mesh names the missing file
+    return _load(str(Path(r.mesh)), mtime, float(r.mesh_scale), r.mesh_up)
+
+
+def snow_depth(scenario: Scenario) -> float:
+    """``snowpack.depth`` [m]; "auto": the thickness of ``nz`` layers."""
+    pack = scenario.snowpack
+    if pack.depth != "auto":
+        return float(pack.depth)
+    _, dz, _ = lattice_steps(pack.lattice, pack.radius)
+    return 2.0 * pack.radius + dz * (pack.nz - 1)
+
+
+def build_mesh_scene(scenario: Scenario):
+    """:class:`~snowslide.scene.build.Scene` of a resolved mesh-roof scenario."""
+    from snowslide.scene.build import Scene, build_model
+
+    pack = scenario.snowpack
+    roof = mesh_roof(scenario)
+    materials = resolve_materials(
+        roof.group_material, scenario.materials, source=scenario.roof.mesh
+    )
+    geometry = roof_geometry(roof)
+    per_face = [materials[roof.group_material[g]] for g in roof.facet_group]
+    rng = np.random.default_rng(scenario.simulation.seed)
+    laid = lay_snow(
+        roof, snow_depth(scenario), pack.radius, pack.lattice, pack.jitter, rng,
+        overhang=pack.overhang,
+    )  # fmt: skip
+    units = np.stack([laid.u_across, laid.u_slope, laid.u_depth], axis=1)
+    density = density_of_units(np.clip(units, 0.0, 1.0), pack, rng)
+    moisture = moisture_of_depth(laid.free_distance, pack, rng)
+    radius = np.full(laid.n, laid.radius)
+    mass = density * laid.volume
+    frames = np.stack(
+        [geometry.across[laid.facet], geometry.up[laid.facet],
+         geometry.normal[laid.facet]], axis=1,
+    )  # fmt: skip
+    bonds = build_bonds(scenario.bonds, laid.x, radius, rng, pack.lattice, frames)
+    cell = 2.0 * float(radius.max())
+    model = build_model(
+        scenario, radius, mass, bonds, geometry, pack.lattice,
+        surfaces=RoofSurfaces.of_materials(per_face),
+        triangle_grid=triangle_grid(roof, cell, reach=0.5 * cell),
+        triangle_cell=cell,
+    )  # fmt: skip
+    state = State.at_rest(laid.x, density, moisture, bonds.rest_length)
+    return Scene(scenario=scenario, model=model, state=state)
+
+
+def with_mesh_roof(model, roof: TriangleRoof, surfaces: RoofSurfaces | None = None):
+    """``model`` on the roof mesh ``roof`` instead of its own roof: the same
+    particles, bonds and laws (tests of the triangle contact; a scripted
+    scene). ``surfaces``: per facet; default: every facet gets the model's
+    first surface."""
+    import dataclasses
+
+    geometry = roof_geometry(roof)
+    if surfaces is None:
+        first = {k: v[:1] for k, v in model.surfaces.arrays().items()}
+        surfaces = RoofSurfaces(
+            **{k: np.repeat(v, geometry.n_faces) for k, v in first.items()}
+        )
+    cell = 2.0 * float(model.radius.max())
+    return dataclasses.replace(
+        model,
+        roof=geometry,
+        surfaces=surfaces,
+        triangle_grid=triangle_grid(roof, cell, reach=0.5 * cell),
+        triangle_cell=cell,
+    )
