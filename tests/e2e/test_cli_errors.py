@@ -71,7 +71,7 @@ CASES = {
         ["simulation.dt", "'fast'", "a number or 'auto'"],
     ),
     "string_not_in_choice": Case(
-        _sets("roof.shape=dome"), ["roof.shape", "'dome'", "'shed' or 'gable'"]
+        _sets("roof.shape=dome"), ["roof.shape", "'dome'", "'shed', 'gable' or 'mesh'"]
     ),
     # out of range: the bound is part of the message
     "pitch_0": Case(
