@@ -96,6 +96,14 @@ def _closest(p, tri, t):
 
 
 @njit(**JIT_INLINE)
+def _off_plane(p, tri, t, normal, fc):
+    """|distance| [m] of p from the plane of triangle t (its surface's)."""
+    return abs((p[0] - tri[t, 0, 0]) * normal[fc, 0]
+               + (p[1] - tri[t, 0, 1]) * normal[fc, 1]
+               + (p[2] - tri[t, 0, 2]) * normal[fc, 2])  # fmt: skip
+
+
+@njit(**JIT_INLINE)
 def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gtri):
     """:data:`MeshTouch` of the surfaces within r of the centre p (module
     docstring): the triangles listed in p's grid cell (CSR gptr / gtri), the
@@ -111,9 +119,18 @@ def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gt
     key1 = math.inf
     q1x = q1y = q1z = 0.0
     on_face = False
+    first_face = -1
+    several = False  # surfaces within r: more than one
     for k in range(gptr[c], gptr[c + 1]):
         t = gtri[k]
+        if _off_plane(p, tri, t, normal, tri_face[t]) >= r:
+            continue  # a cheap bound: the triangle lies in that plane
         tp = _closest(p, tri, t)
+        if tp.d2 < r2:
+            if first_face < 0:
+                first_face = tri_face[t]
+            elif tri_face[t] != first_face:
+                several = True
         key = tp.d2 - (FACE_TIE * r2 if tp.feature == FACE else 0.0)
         if tp.d2 < r2 and key < key1:
             best = t
@@ -128,6 +145,8 @@ def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gt
     n1 = row(normal, f1)
     q1 = (q1x, q1y, q1z)
     point = facet_point(p, q1, on_face, n1)
+    if not several:  # one surface within r (most contacts): no second
+        return MeshTouch(f1, point, -1, none)
     side = 1.0 if dot(sub(p, q1), n1) >= 0.0 else -1.0
     second = -1
     d2_2 = r2
