@@ -65,7 +65,13 @@ class Camera:
 
 
 def house_box(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(lo, hi) corners [m] of the roofed footprint, ground to ridge."""
+    """(lo, hi) corners [m] of the roofed footprint, ground to ridge; a mesh
+    roof: the bounds of its triangles (the whole house), ground up."""
+    if roof.is_mesh:
+        pts = roof.tri.reshape(-1, 3)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        lo[2] = 0.0
+        return lo, hi
     corners = []
     for f in range(roof.n_faces):
         for a in (0.0, roof.width[f]):
@@ -79,10 +85,13 @@ def house_box(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.float
 
 def key_points(roof: RoofGeometry) -> NDArray[np.float64]:
     """(M, 3) points [m] a view must hold: the house to a snow depth above the
-    ridge, and the ground in front of the eave where sliding snow lands."""
+    ridge, and the ground in front of the eave where sliding snow lands (a
+    mesh roof: in front of its main eave, :meth:`snowslide.eaves.Eaves.main`)."""
     lo, hi = house_box(roof)
-    eave = float(roof.origin[0, 2])
     hi = hi + np.array([0.0, 0.0, 0.3])
+    if roof.is_mesh:
+        return np.vstack([_box_corners(lo, hi), _landing_points(roof)])
+    eave = float(roof.origin[0, 2])
     land = (lo[0], 0.0, 0.0), (hi[0], LANDING * eave, 0.0)
     boxes = [(lo, hi), (np.array(land[0]), np.array(land[1]))]
     return np.array(
@@ -94,6 +103,41 @@ def key_points(roof: RoofGeometry) -> NDArray[np.float64]:
             for k in (0, 1)
         ]
     )
+
+
+def _box_corners(lo: NDArray, hi: NDArray) -> NDArray[np.float64]:
+    return np.array(
+        [
+            (a, b, c)
+            for a in (lo[0], hi[0])
+            for b in (lo[1], hi[1])
+            for c in (lo[2], hi[2])
+        ]
+    )
+
+
+def _landing_points(roof: RoofGeometry) -> NDArray[np.float64]:
+    """(4, 3) ground [m] in front of a mesh roof's main eave, out to
+    ``LANDING`` times its height."""
+    from snowslide.eaves import eaves
+
+    e = eaves(roof)
+    k = e.main()
+    out = LANDING * float(e.height[k]) * e.outward[k]
+    plan = np.array([e.a[k], e.b[k], e.a[k] + out, e.b[k] + out])
+    return np.column_stack([plan, np.zeros(4)])
+
+
+def _view_frame(roof: RoofGeometry) -> tuple[NDArray, NDArray, float]:
+    """(outward, along) horizontal unit vectors of the main eave and its z:
+    the built-in roofs' (+y, +x, eave height); a mesh: its main eave's."""
+    if not roof.is_mesh:
+        return np.array([0.0, 1.0]), np.array([1.0, 0.0]), float(roof.origin[0, 2])
+    from snowslide.eaves import eaves
+
+    e = eaves(roof)
+    k = e.main()
+    return e.outward[k], e.along[k], float(e.height[k])
 
 
 def default_camera(
@@ -108,6 +152,10 @@ def default_camera(
     looking up at the eave, framing the house and the ground in front of it
     (where the snow lands, y > 0).
 
+    A mesh roof is seen the same way from its main eave: bearings and heights
+    are then from that eave's outward normal toward its ``along`` direction,
+    and its height.
+
     azimuth_deg : camera bearing from +y toward +x [deg] (90: along the eave)
     eye_height  : camera height / eave height [-]
     margin      : free border, fraction of the image size [-]
@@ -115,11 +163,13 @@ def default_camera(
     pts = key_points(roof)
     target = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
     az = math.radians(azimuth_deg)
-    eye_z = eye_height * float(roof.origin[0, 2])
+    outward, along, eave_z = _view_frame(roof)
+    bearing = math.sin(az) * along + math.cos(az) * outward
+    eye_z = eye_height * eave_z
     width, height = 1000, round(1000 / aspect)
 
     def camera_at(distance: float) -> Camera:
-        loc = target + distance * np.array([math.sin(az), math.cos(az), 0.0])
+        loc = target + distance * np.array([bearing[0], bearing[1], 0.0])
         loc[2] = eye_z
         return Camera(tuple(map(float, loc)), tuple(map(float, target)), hfov_deg)
 

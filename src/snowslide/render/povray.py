@@ -126,7 +126,12 @@ def _face_matrix(roof: RoofGeometry, f: int) -> str:
 
 
 def house_text(roof: RoofGeometry) -> str:
-    """Roof faces as thin boxes under each face, fascia, and the walls below."""
+    """Roof faces as thin boxes under each face, fascia, and the walls below;
+    a mesh roof: the mesh itself, the whole house (render.house)."""
+    if roof.is_mesh:
+        from snowslide.render.house import mesh_house_text
+
+        return mesh_house_text(roof)
     out = []
     for f in range(roof.n_faces):
         w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS

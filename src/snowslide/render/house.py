@@ -1,0 +1,107 @@
+"""A mesh roof's house in POV-Ray: the user's triangles as one ``mesh2``.
+
+The mesh is the whole house (no built-in box walls): each triangle takes the
+look of its surface's material (``RoofGeometry.group_material``) when its face
+holds snow, and the wall look when it does not (walls, gable ends, dormer
+cheeks) or when its material is ``"wall"``. Looks are POV-Ray textures
+declared here; :data:`LOOKS` maps material names to them, and a material it
+does not know gets :data:`NEUTRAL`, a plain grey.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+from numpy.typing import NDArray
+
+from snowslide.geometry import RoofGeometry
+
+# Roofing: metal is dark and a little glossy (as the built-in RoofMetal);
+# shingles and bitumen are matt, granular and near black; single-ply
+# membranes (EPDM, TPO, PVC) smooth, matt, dark grey.
+# RoofMetal and Wall are the built-in house's (render.povray, declared in
+# every scene); the others are declared where a mesh uses them.
+LOOK_TEXTURES = {
+    "RoofShingle": "pigment { granite color_map { [0 rgb <0.07, 0.07, 0.075>] "
+    "[1 rgb <0.17, 0.16, 0.15>] } scale 0.05 }\n"
+    "  normal { bumps 0.4 scale 0.02 } finish { ambient 0 diffuse 0.75 }",
+    "RoofBitumen": "pigment { granite color_map { [0 rgb <0.09, 0.085, 0.08>] "
+    "[1 rgb <0.2, 0.18, 0.16>] } scale 0.03 }\n"
+    "  normal { granite 0.2 scale 0.01 } finish { ambient 0 diffuse 0.75 }",
+    "RoofMembrane": "pigment { rgb <0.11, 0.115, 0.12> }\n"
+    "  finish { ambient 0 diffuse 0.7 specular 0.05 roughness 0.1 }",
+    "RoofNeutral": "pigment { rgb <0.42, 0.42, 0.42> }\n"
+    "  finish { ambient 0 diffuse 0.7 }",
+}
+LOOKS = {
+    "metal": "RoofMetal",
+    "standing_seam_metal": "RoofMetal",
+    "painted_steel": "RoofMetal",
+    "asphalt_shingle": "RoofShingle",
+    "modified_bitumen": "RoofBitumen",
+    "epdm": "RoofMembrane",
+    "tpo": "RoofMembrane",
+    "pvc": "RoofMembrane",
+    "wall": "Wall",
+}
+WALL, NEUTRAL = "Wall", "RoofNeutral"
+# linear RGB of each look for the preview and the OBJ export's .mtl
+LOOK_RGB = {
+    "RoofMetal": (0.16, 0.19, 0.22),
+    "RoofShingle": (0.12, 0.115, 0.11),
+    "RoofBitumen": (0.14, 0.13, 0.12),
+    "RoofMembrane": (0.11, 0.115, 0.12),
+    "Wall": (0.48, 0.31, 0.19),
+    "RoofNeutral": (0.42, 0.42, 0.42),
+}
+
+
+def triangle_looks(roof: RoofGeometry) -> NDArray[np.str_]:
+    """(T,) look (texture name) of each triangle of a mesh roof."""
+    face = roof.tri_face
+    material = np.asarray(roof.group_material)[roof.face_group[face]]
+    looks = np.array([LOOKS.get(str(m).lower(), NEUTRAL) for m in material])
+    looks[~roof.face_is_roof[face]] = WALL
+    return looks
+
+
+def welded(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """(V, 3) distinct corners [m] and (T, 3) vertex indices of the triangles.
+
+    Corners equal to 1e-9 m are one vertex (the mesh was welded on reading
+    to about that precision, ``scene.mesh.io``).
+    """
+    corners = roof.tri.reshape(-1, 3)
+    key = np.round(corners / 1e-9).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    return corners[first], inverse.reshape(-1, 3).astype(np.int64)
+
+
+def mesh_house_text(roof: RoofGeometry) -> str:
+    """The looks' ``#declare``s and the house as one ``mesh2``: vertex_vectors,
+    a texture_list of the looks used and face_indices with one texture index
+    per triangle."""
+    looks = triangle_looks(roof)
+    used = sorted(set(looks.tolist()))
+    index = np.searchsorted(np.array(used), looks)
+    vertices, faces = welded(roof)
+    decl = "".join(
+        f"#declare {name} = texture {{\n  {LOOK_TEXTURES[name]}\n}}\n"
+        for name in used
+        if name in LOOK_TEXTURES
+    )
+    buf = io.StringIO()
+    np.savetxt(buf, vertices, fmt="<%.6f,%.6f,%.6f>", newline=",\n")
+    verts = buf.getvalue()[:-2]
+    buf = io.StringIO()
+    np.savetxt(buf, np.hstack([faces, index[:, None]]), fmt="<%d,%d,%d>,%d",
+               newline=",\n")  # fmt: skip
+    tex = ",\n".join(f"  texture {{ {name} }}" for name in used)
+    return (
+        f"{decl}// the house: the user's mesh, {len(faces)} triangles\n"
+        f"mesh2 {{\n vertex_vectors {{ {len(vertices)},\n{verts}\n }}\n"
+        f" texture_list {{ {len(used)},\n{tex}\n }}\n"
+        f" face_indices {{ {len(faces)},\n{buf.getvalue()[:-2]}\n }}\n"
+        "}\n"
+    )
