@@ -15,7 +15,9 @@ is placed to within a few millimetres at the default 1/30 s frames, where the
 frame of contact alone is up to ``v_y / 30`` (~0.15 m) past it.
 
 Throw distance is the landing point's distance beyond the eave on its side of
-the ridge (DESIGN §1: ``y`` for a shed roof, whose eave is at ``y = 0``).
+the ridge (DESIGN §1: ``y`` for a shed roof, whose eave is at ``y = 0``); on a
+mesh roof, beyond its nearest eave segment in plan, outward
+(:mod:`snowslide.analysis.hazard_mesh`).
 The deposit is the snow of the last frame that has landed (members of landed
 fragments, off the roof); its depth is the snow's own volume ``mass /
 density`` (DESIGN §2: the packing volume of a particle) per area of ground.
@@ -51,6 +53,10 @@ class RoofInfo:
     pitch_deg    : tilt of the faces [deg]
     mu_kinetic   : snow-roof kinetic friction [-]
     outlines     : (5, 2) closed x-y outline of each face [m], for the plot
+    geometry     : a mesh roof's RoofGeometry (None: a built-in roof)
+    eave_lines   : a mesh roof's :class:`snowslide.eaves.Eaves`; then
+                   ``eaves`` is empty and distances are from these
+                   (``eave_height``, ``pitch_deg``: of the main eave)
     """
 
     eaves: tuple[tuple[float, float], ...]
@@ -60,12 +66,18 @@ class RoofInfo:
     pitch_deg: float
     mu_kinetic: float
     outlines: tuple[np.ndarray, ...] = ()
+    geometry: Any = None
+    eave_lines: Any = None
 
     @classmethod
     def from_run(cls, run_dir: str | Path) -> RoofInfo:
         """From the run's geometry (``geometry.npz``, io.geometry) and the
         roof friction of its resolved ``scenario.toml``."""
         roof = load_geometry(run_dir)
+        if roof.is_mesh:
+            from snowslide.analysis.hazard_mesh import mesh_roof_fields
+
+            return cls(**mesh_roof_fields(run_dir, roof))
         eaves = [
             (float(roof.origin[f, 1]), 1.0 if roof.up[f, 1] < 0.0 else -1.0)
             for f in range(roof.n_faces)
@@ -81,6 +93,17 @@ class RoofInfo:
             mu_kinetic=mu_kinetic,
             outlines=tuple(roof.outlines()),
         )
+
+    @property
+    def is_mesh(self) -> bool:
+        return self.eave_lines is not None
+
+    def throw_xy(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Throw distance of plan points [m]: :meth:`throw` of ``y`` on a
+        built-in roof; beyond the nearest eave segment, outward, on a mesh."""
+        if not self.is_mesh:
+            return self.throw(y)
+        return self.eave_lines.throw(np.column_stack([x, y]))[0]
 
     def throw(self, y: np.ndarray) -> np.ndarray:
         """Distance beyond the eave on the point's side of the ridge [m]."""
@@ -167,7 +190,7 @@ def deposit(
     x, y = last["x"][mask, 0], last["x"][mask, 1]
     m = last["mass"][mask]
     volume = m / last["density"][mask]
-    throw = roof.throw(y)
+    throw = roof.throw_xy(x, y)
     lo, hi = DEPOSIT_QUANTILES
     out.update(
         near=weighted_quantile(throw, m, lo),
@@ -176,13 +199,27 @@ def deposit(
         x_max=weighted_quantile(x, m, hi),
         runout=float(throw.max()),
     )
+    out["length"] = out["x_max"] - out["x_min"]
+    if roof.is_mesh:  # along each eave, of the snow nearest it (hazard_mesh)
+        from snowslide.analysis.hazard_mesh import along_extent
+
+        xy = np.column_stack([x, y])
+        out["length"] = along_extent(
+            roof.eave_lines, xy, roof.eave_lines.nearest(xy), m, lo, hi
+        )
     cell = cell or max(0.05, 4.0 * float(last["radius"].max()))
     xe = np.arange(x.min() - cell, x.max() + 2 * cell, cell)
     ye = np.arange(y.min() - cell, y.max() + 2 * cell, cell)
     grid, _, _ = np.histogram2d(x, y, bins=(xe, ye), weights=volume)
     out["grid"] = {"x_edges": xe, "y_edges": ye, "depth": grid / cell**2}
-    length = max(out["x_max"] - out["x_min"], cell)
+    length = max(out["length"], cell)
     width = max(out["far"] - out["near"], cell)
+    if roof.is_mesh:  # across the eaves by throw distance; no single "along"
+        te = np.arange(throw.min() - cell, throw.max() + 2 * cell, cell)
+        vol, _ = np.histogram(throw, bins=te, weights=volume)
+        out["across"] = (0.5 * (te[1:] + te[:-1]), vol / (cell * length))
+        out["across_axis"] = "throw_m"
+        return out
     out["across"] = (0.5 * (ye[1:] + ye[:-1]), grid.sum(axis=0) / (cell * length))
     out["along"] = (0.5 * (xe[1:] + xe[:-1]), grid.sum(axis=1) / (cell * width))
     return out
@@ -195,7 +232,7 @@ def hazard_figures(frames: Any, roof: RoofInfo) -> tuple[dict[str, Any], dict]:
     roof   : the run's :class:`RoofInfo`
     """
     events, tracker = landings(frames)
-    events["throw"] = roof.throw(events["y_land"])
+    events["throw"] = roof.throw_xy(events["x_land"], events["y_land"])
     dep = deposit(tracker, events, roof)
     first = tracker.first
     total = float(first["mass"].sum())
@@ -205,6 +242,8 @@ def hazard_figures(frames: Any, roof: RoofInfo) -> tuple[dict[str, Any], dict]:
     # the landed snow's own extent along the eave where it lay (its pack width)
     xs = first["x"][_landed(tracker, events), 0]
     loaded = float(xs.max() - xs.min() + 2 * first["radius"].mean()) if len(xs) else 0
+    if roof.is_mesh and n:  # the eaves that shed it (hazard_mesh)
+        loaded = _mesh_loaded(tracker, events, roof)
     per_m = (lambda v: v / loaded) if loaded > 0 else (lambda v: 0.0)
     energy = float(events["impact_energy"].sum())
     momentum = float(events["momentum"].sum())
@@ -225,7 +264,7 @@ def hazard_figures(frames: Any, roof: RoofInfo) -> tuple[dict[str, Any], dict]:
         "deposit_width_m": dep["far"] - dep["near"] if "far" in dep else nan,
         "deposit_near_m": dep.get("near"),
         "deposit_far_m": dep.get("far"),
-        "deposit_length_m": dep["x_max"] - dep["x_min"] if "far" in dep else nan,
+        "deposit_length_m": dep["length"] if "far" in dep else nan,
         "deposit_depth_max_m": float(dep["grid"]["depth"].max())
         if "grid" in dep
         else nan,
@@ -263,8 +302,32 @@ def _landed(tracker: LandingPass, events) -> np.ndarray:
     return landed
 
 
+def _mesh_loaded(tracker: LandingPass, events, roof: RoofInfo) -> float:
+    """Length of the mesh eaves that shed the landed snow [m] (hazard_mesh)."""
+    from snowslide.analysis.hazard_mesh import loaded_eave
+
+    lines, first = roof.eave_lines, tracker.first
+    _, k_event = lines.throw(np.column_stack([events["x_land"], events["y_land"]]))
+    members, k = [], []
+    for frame, label, e in zip(events["frame"], events["fragment"], k_event,
+                               strict=True):  # fmt: skip
+        idx = tracker.candidates[(int(frame), int(label))]["members"]
+        members.append(idx)
+        k.append(np.full(len(idx), e))
+    idx = np.concatenate(members)
+    return loaded_eave(
+        lines, first["x"][idx, :2], np.concatenate(k), 2 * first["radius"].mean()
+    )
+
+
 def _top_of_snow(first, roof: RoofInfo) -> float | None:
-    """Slope distance from the eave of face 0 to the highest snow on it [m]."""
+    """Slope distance from the eave of face 0 to the highest snow on it [m];
+    a mesh roof: from its main eave, on that eave's face (hazard_mesh)."""
+    if roof.is_mesh:
+        from snowslide.analysis.hazard_mesh import top_of_snow
+
+        on = first["on_roof"].astype(bool)
+        return top_of_snow(roof.geometry, roof.eave_lines, first["x"][on])
     on = first["on_roof"].astype(bool) & (
         (first["x"][:, 1] - roof.ridge_y) * roof.eaves[0][1] > 0
     )
@@ -304,7 +367,7 @@ def _series(tracker: LandingPass, events, dep) -> dict[str, Any]:
     for key in ("across", "along"):
         if key in dep:
             pos, depth = dep[key]
-            name = "y_m" if key == "across" else "x_m"
+            name = dep.get("across_axis", "y_m") if key == "across" else "x_m"
             out[f"depth_{key}_eave"] = {name: pos.tolist(), "depth_m": depth.tolist()}
     return out
 

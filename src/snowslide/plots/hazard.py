@@ -36,9 +36,15 @@ def _plan(ax, fig, events, dep, roof, data) -> None:
             *outline.T, color="0.82", zorder=0, label="roof (plan)" if k == 0 else None
         )
         ax.plot(*outline.T, color="0.35", lw=1, zorder=1)
-    for k, outline in enumerate(roof.outlines):
+    eave_lines = getattr(roof, "eave_lines", None)
+    edges = (
+        [outline[:2] for outline in roof.outlines]
+        if eave_lines is None
+        else [np.stack([a, b]) for a, b in zip(eave_lines.a, eave_lines.b, strict=True)]
+    )
+    for k, edge in enumerate(edges):
         ax.plot(
-            *outline[:2].T,
+            *edge.T,
             color="tab:red",
             lw=2.5,
             zorder=4,
@@ -85,6 +91,8 @@ def _plan(ax, fig, events, dep, roof, data) -> None:
             if v is not None
         ]
     )
+    if eave_lines is not None:
+        _mesh_bands(ax, eave_lines, reach, data, events)
     for y_eave, direction in roof.eaves:
         for d in range(1, int(np.ceil(reach)) + 1):
             y = y_eave + direction * d
@@ -114,8 +122,12 @@ def _plan(ax, fig, events, dep, roof, data) -> None:
                 )
     ax.set_xlim(x_lo - 0.2, x_hi + 0.6)
     ax.set_ylim(y_lo - 0.2, y_hi + 0.3)
-    ax.set_xlabel("x along the eave [m]")
-    ax.set_ylabel("y from the eave [m]  (face slopes toward +y)")
+    ax.set_xlabel("x along the eave [m]" if eave_lines is None else "x [m]")
+    ax.set_ylabel(
+        "y from the eave [m]  (face slopes toward +y)"
+        if eave_lines is None
+        else "y [m]  (distances beyond the nearest eave)"
+    )
     ax.set_aspect("equal", adjustable="box")
     ax.set_title(
         f"{n} landings, {data['released_mass_kg']:.1f} kg of "
@@ -128,6 +140,27 @@ def _plan(ax, fig, events, dep, roof, data) -> None:
         fontsize=10,
     )
     ax.legend(loc="lower left", fontsize=7, framealpha=0.85)
+
+
+def _mesh_bands(ax, lines, reach: float, data, events) -> None:
+    """A mesh roof's distance bands: the main eave and each eave that a
+    landing is nearest, offset outward by 1, 2, ... m and by the p95 and max
+    throw."""
+    near = lines.nearest(np.column_stack([events["x_land"], events["y_land"]]))
+    for k in sorted({lines.main(), *near.tolist()}):
+        a, b, n = lines.a[k], lines.b[k], lines.outward[k]
+        for d in range(1, int(np.ceil(reach)) + 1):
+            ax.plot(*np.stack([a + d * n, b + d * n]).T, color="0.55", lw=0.6,
+                    ls=":", zorder=3)  # fmt: skip
+            if d == 1 or d == int(np.ceil(reach)):
+                ax.text(*(a + d * n), f"{d} m", fontsize=7, color="0.3")
+        for key, color in (("throw_p95_m", "tab:purple"), ("throw_max_m", "tab:red")):
+            if data.get(key) is not None:
+                off = data[key] * n
+                ax.plot(*np.stack([a + off, b + off]).T, color=color, lw=1.2,
+                        ls="--", zorder=3,
+                        label=f"{key[6:9]} throw {data[key]:.2f} m" if k == 0
+                        else None)  # fmt: skip
 
 
 def _histogram(ax, events, data) -> None:
