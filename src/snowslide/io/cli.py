@@ -66,11 +66,29 @@ def cmd_plot(args: argparse.Namespace) -> int:
         return _error(str(exc))
     if not args.quiet:
         n = len(events["t"])
-        far = f", farthest {events['y'].max():.2f} m from the eave" if n else ""
+        far = (
+            f", farthest {_farthest(run_dir, events):.2f} m from the eave" if n else ""
+        )
         print(f"{n} fragments reached the ground{far}")
         for path in written:
             print(f"  -> {path}")
     return 0
+
+
+def _farthest(run_dir, events) -> float:
+    """Largest throw of the landings [m]: ``y`` (DESIGN §1); a mesh roof:
+    beyond its nearest eave, outward (snowslide.eaves)."""
+    import numpy as np
+
+    from snowslide.io.geometry import load_geometry
+
+    geometry = load_geometry(run_dir)
+    if not geometry.is_mesh:
+        return float(events["y"].max())
+    from snowslide.eaves import eaves
+
+    xy = np.column_stack([events["x"], events["y"]])
+    return float(eaves(geometry).throw(xy)[0].max())
 
 
 def register(

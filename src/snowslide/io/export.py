@@ -4,16 +4,21 @@
 format     writes (under the run folder DIR)             for
 =========  ============================================  ==========================
 vtk        vtk/particles_NNNNN.vtu, vtk/snow_NNNNN.vtu,  ParaView
-           snow.pvd (+ vtk/particles.pvd, surface.pvd)
-usd        snow.usdc                                     Blender, Houdini, usdview
-ply        ply/snow_0001.ply ... + sequence.json         Blender, Houdini ($F4)
-obj        obj/snow_0001.obj ... + sequence.json         Blender, Houdini ($F4)
+           snow.pvd (+ vtk/particles.pvd, surface.pvd),
+           roof/roof.vtu
+usd        snow.usdc (with /Snow/Roof)                   Blender, Houdini, usdview
+ply        ply/snow_0001.ply ... + sequence.json,        Blender, Houdini ($F4)
+           roof/roof.ply
+obj        obj/snow_0001.obj ... + sequence.json,        Blender, Houdini ($F4)
+           roof/roof.obj + roof.mtl
 csv        fragments.csv                                 pandas, spreadsheets
 parquet    fragments.parquet                             pandas, polars, DuckDB
 =========  ============================================  ==========================
 
 Each frame is read once and its surface mesh extracted once
-(``snowslide.surface.extract``), however many formats use it.
+(``snowslide.surface.extract``), however many formats use it. The roof (a
+mesh roof: the whole house) is written once per format from the run's
+geometry, in the snow's world frame (``io.roof_mesh``).
 """
 
 from __future__ import annotations
@@ -106,7 +111,7 @@ def export(
     if mesher is None and set(formats) & set(MESH_FORMATS):
         wanted = ", ".join(f for f in formats if f in MESH_FORMATS)
         raise ExportError(f"--format {wanted} needs surface meshes (not --no-surface)")
-    writers = _writers(run_dir, formats, stride, interval)
+    writers = _writers(run_dir, formats, stride, interval, _roof(run_dir, formats))
     seconds = {name: 0.0 for name in writers} | {"read": 0.0, "surface": 0.0}
     needs_mesh = mesher is not None and any(w.needs_mesh for w in writers.values())
     with ProgressBar("exporting", "frames", enabled=progress) as bar:
@@ -136,9 +141,23 @@ def export(
     }
 
 
+def _roof(run_dir: Path, formats: Sequence[str]) -> Any:
+    """The run's roof as a RoofMesh if a format writes it, else None."""
+    if not set(formats) & {"vtk", "usd", *MESH_FORMATS}:
+        return None
+    from snowslide.io.geometry import load_geometry
+    from snowslide.io.roof_mesh import roof_mesh
+
+    try:
+        return roof_mesh(load_geometry(run_dir))
+    except RunFolderError as exc:
+        raise ExportError(str(exc)) from None
+
+
 def _writers(
-    run_dir: Path, formats: Sequence[str], stride: int, interval: float
-) -> dict[str, Any]:
+    run_dir: Path, formats: Sequence[str], stride: int, interval: float,
+    roof: Any = None,
+) -> dict[str, Any]:  # fmt: skip
     """One writer per output (csv and parquet share one), in ``formats`` order."""
     writers: dict[str, Any] = {}
     bond_i = bond_j = None
@@ -151,16 +170,16 @@ def _writers(
             if name == "vtk":
                 from snowslide.io.vtk import VtkWriter
 
-                writers[name] = VtkWriter(run_dir, bond_i, bond_j)
+                writers[name] = VtkWriter(run_dir, bond_i, bond_j, roof=roof)
             elif name == "usd":
                 from snowslide.io.usd import UsdWriter
 
-                writers[name] = UsdWriter(run_dir, fps=1.0 / interval)
+                writers[name] = UsdWriter(run_dir, fps=1.0 / interval, roof=roof)
             elif name in MESH_FORMATS:
                 from snowslide.io.meshes import MeshSequenceWriter
 
                 fps = 1.0 / (stride * interval)
-                writers[name] = MeshSequenceWriter(run_dir, name, fps)
+                writers[name] = MeshSequenceWriter(run_dir, name, fps, roof=roof)
             elif name in tables and "+".join(tables) not in writers:
                 from snowslide.io.tables import FragmentTableWriter
 

@@ -9,6 +9,8 @@ them by the ``snow_`` prefix. ``sequence.json`` next to them maps each file to
 its run frame and time ``t`` and gives the playback rate that makes one
 second of animation one second of snow (``fps = 1 / (stride * frame_interval)``).
 
+The roof is written once, ``DIR/roof/roof.ply`` / ``roof.obj`` + ``roof.mtl``
+(``io.roof_mesh``), and named in ``sequence.json`` (``roof``, relative).
 Coordinates are the world frame of the run (DESIGN §1): metres, z up. PLY is
 binary little-endian with float32 positions and normals; OBJ has ``v``,
 ``vn`` and ``f a//a b//b c//c`` lines.
@@ -109,7 +111,12 @@ class MeshSequenceWriter:
 
     needs_mesh = True
 
-    def __init__(self, run_dir: str | Path, fmt: str, fps: float) -> None:
+    def __init__(
+        self, run_dir: str | Path, fmt: str, fps: float, roof: Any = None
+    ) -> None:
+        """roof : the run's ``io.roof_mesh.RoofMesh``, written as
+        ``DIR/roof/roof.<fmt>`` on close (None: no roof file)"""
+        self.roof, self.run_dir = roof, Path(run_dir)
         if fmt not in FORMATS:
             raise ValueError(f"mesh format {fmt!r}: allowed {', '.join(FORMATS)}")
         self.fmt, self.fps = fmt, fps
@@ -139,6 +146,16 @@ class MeshSequenceWriter:
             "up_axis": "Z",
             "files": self.files,
         }
+        roof_files: list[Path] = []
+        if self.roof is not None:
+            from snowslide.io import roof_mesh
+
+            folder = roof_mesh.roof_dir(self.run_dir)
+            if self.fmt == "ply":
+                roof_files = [roof_mesh.write_roof_ply(self.roof, folder / "roof.ply")]
+            else:
+                roof_files = roof_mesh.write_roof_obj(self.roof, folder / "roof.obj")
+            info["roof"] = f"../{roof_mesh.ROOF_DIR}/{roof_files[0].name}"
         text = json.dumps(info, indent=1) + "\n"
         write_atomic(path, lambda fh: fh.write(text), binary=False)
-        return [self.dir, path]
+        return [self.dir, path, *roof_files]

@@ -7,6 +7,12 @@ Stage layout (default prim ``/Snow``, an Xform)::
                       fragment (int), on_roof (int 0/1), all vertex-interpolated
     /Snow/Surface     UsdGeom.Mesh    points, faceVertexCounts/Indices, normals,
                       extent (topology varies per sample: marching cubes)
+    /Snow/Roof        UsdGeom.Mesh    the run's roof (a mesh roof: the whole
+                      house), not time-sampled (io.roof_mesh); uniform primvars
+                      group, face, is_roof (int); one GeomSubset per surface
+                      (family materialBind, named after it, with its material
+                      name in ``snowslide:material``) bound to a
+                      UsdPreviewSurface of its look (/Snow/Looks, snowslide.looks)
 
 Time code = the run's frame number (``frames/frame_NNNNN.npz``), and
 ``timeCodesPerSecond = framesPerSecond = 1 / output.frame_interval``, so one
@@ -48,7 +54,8 @@ class UsdWriter:
 
     needs_mesh = True
 
-    def __init__(self, run_dir: str | Path, fps: float) -> None:
+    def __init__(self, run_dir: str | Path, fps: float, roof: Any = None) -> None:
+        """roof : the run's ``io.roof_mesh.RoofMesh`` (None: no /Snow/Roof)"""
         Sdf, Usd, UsdGeom, Vt = _pxr()
         self._Sdf, self._UsdGeom, self._Vt = Sdf, UsdGeom, Vt
         self.path = Path(run_dir) / "snow.usdc"
@@ -75,6 +82,8 @@ class UsdWriter:
             "snowslide:t", Sdf.ValueTypeNames.Double
         )  # the frame's simulated time [s], exact (time codes are frame numbers)
         self.codes: list[int] = []
+        if roof is not None:
+            _define_roof(stage, roof)
 
     def add(self, index: int, frame: dict[str, np.ndarray], mesh: Any) -> None:
         Vt, UsdGeom = self._Vt, self._UsdGeom
@@ -148,3 +157,70 @@ class UsdWriter:
             Path(tmp).unlink(missing_ok=True)
             raise
         return [self.path]
+
+
+def _define_roof(stage: Any, roof: Any) -> Any:
+    """``/Snow/Roof`` (see the module docstring) from a RoofMesh."""
+    from pxr import Sdf, Tf, UsdGeom, UsdShade, Vt
+
+    from snowslide.looks import RGB, WALL, material_look
+
+    mesh = UsdGeom.Mesh.Define(stage, "/Snow/Roof")
+    mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+    mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+    v = np.asarray(roof.vertices, dtype=np.float32)
+    mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(v))
+    mesh.CreateFaceVertexCountsAttr(
+        Vt.IntArray.FromNumpy(np.full(len(roof.faces), 3, dtype=np.int32))
+    )
+    mesh.CreateFaceVertexIndicesAttr(
+        Vt.IntArray.FromNumpy(np.asarray(roof.faces, dtype=np.int32).ravel())
+    )
+    mesh.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.array([v.min(0), v.max(0)])))
+    mesh.CreateDoubleSidedAttr(True)  # walls and roof sheets seen from both sides
+    api = UsdGeom.PrimvarsAPI(mesh)
+    for name in ("group", "face", "is_roof"):
+        values = np.asarray(getattr(roof, name), dtype=np.int32)
+        api.CreatePrimvar(
+            name, Sdf.ValueTypeNames.IntArray, UsdGeom.Tokens.uniform
+        ).Set(Vt.IntArray.FromNumpy(values))
+    UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim())
+    looks: dict[str, Any] = {}
+    names: set[str] = set()
+    for g, (group, material) in enumerate(
+        zip(roof.groups, roof.materials, strict=True)
+    ):
+        faces = np.flatnonzero(roof.group == g).astype(np.int32)
+        if not len(faces):
+            continue
+        look = material_look(material) if roof.is_roof[faces].any() else WALL
+        if look not in looks:
+            looks[look] = _preview_material(stage, look, RGB[look], Sdf, UsdShade)
+        name = Tf.MakeValidIdentifier(group)
+        name = name if name not in names else f"{name}_{g}"  # distinct prims
+        names.add(name)
+        subset = UsdGeom.Subset.CreateGeomSubset(
+            mesh, name, UsdGeom.Tokens.face,
+            Vt.IntArray.FromNumpy(faces), "materialBind", UsdGeom.Tokens.partition,
+        )  # fmt: skip
+        subset.GetPrim().CreateAttribute(
+            "snowslide:material", Sdf.ValueTypeNames.String
+        ).Set(material)
+        subset.GetPrim().CreateAttribute(
+            "snowslide:surface", Sdf.ValueTypeNames.String
+        ).Set(group)
+        UsdShade.MaterialBindingAPI.Apply(subset.GetPrim()).Bind(looks[look])
+    return mesh
+
+
+def _preview_material(stage, look: str, rgb, Sdf, UsdShade):
+    """A UsdPreviewSurface of one look's colour at ``/Snow/Looks/<look>``."""
+    material = UsdShade.Material.Define(stage, f"/Snow/Looks/{look}")
+    shader = UsdShade.Shader.Define(stage, f"/Snow/Looks/{look}/Surface")
+    shader.CreateIdAttr("UsdPreviewSurface")
+    shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(
+        tuple(float(c) for c in rgb)
+    )
+    shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(0.6)
+    material.CreateSurfaceOutput().ConnectToSource(shader.ConnectableAPI(), "surface")
+    return material

@@ -15,6 +15,8 @@ reads VTU through meshio), zlib-compressed:
   the particles, part 1 the surface. ``DIR/vtk/particles.pvd`` and
   ``DIR/vtk/surface.pvd`` hold each part alone (Glyph filters want only the
   particles).
+- ``DIR/roof/roof.vtu``: the roof, once (``io.roof_mesh``): open it next to
+  ``snow.pvd``; same world frame.
 
 ``NNNNN`` is the run's frame number (``frames/frame_NNNNN.npz``).
 """
@@ -63,6 +65,7 @@ def vtu_bytes(
     field_data: dict[str, NDArray[Any]] | None = None,
     active: dict[str, str] | None = None,
     compress: bool = True,
+    cell_data: dict[str, NDArray[Any]] | None = None,
 ) -> bytes:
     """One VTK XML UnstructuredGrid file as bytes (inline base64 binary).
 
@@ -71,6 +74,7 @@ def vtu_bytes(
     point_data : name -> (N,) or (N, c) array; bools are written as UInt8
     field_data : name -> small array (e.g. ``TimeValue``)
     active     : VTK attribute -> point-data name, e.g. ``{"Normals": "Normals"}``
+    cell_data  : name -> (C,) or (C, c) array, one row per cell in ``cells`` order
     compress   : zlib (level 1, 64 KiB blocks): about 2x smaller for meshes
     """
     points = np.asarray(points)
@@ -128,6 +132,15 @@ def vtu_bytes(
     for name, arr in (point_data or {}).items():
         xml.append(array(arr, name))
     xml.append("</PointData>")
+    if cell_data:
+        xml.append("<CellData>")
+        for name, arr in cell_data.items():
+            if len(arr) != len(types):
+                raise ValueError(
+                    f"cell data {name!r}: {len(arr)} rows, {len(types)} cells"
+                )
+            xml.append(array(arr, name))
+        xml.append("</CellData>")
     xml += ["<Points>", array(points, "Points"), "</Points>"]
     xml += [
         "<Cells>",
@@ -229,8 +242,11 @@ class VtkWriter:
         run_dir: str | Path,
         bond_i: NDArray[np.integer] | None = None,
         bond_j: NDArray[np.integer] | None = None,
+        roof: Any = None,
     ) -> None:
+        """roof : the run's ``io.roof_mesh.RoofMesh`` (None: no roof file)"""
         self.run_dir = Path(run_dir)
+        self.roof = roof
         self.dir = self.run_dir / "vtk"
         self.dir.mkdir(parents=True, exist_ok=True)
         for old in [*self.dir.glob("particles_*.vtu"), *self.dir.glob("snow_*.vtu")]:
@@ -268,4 +284,10 @@ class VtkWriter:
         for path, entries in outputs.items():
             text = pvd_text(entries)
             write_atomic(path, lambda fh, s=text: fh.write(s), binary=False)
-        return list(outputs)
+        written = list(outputs)
+        if self.roof is not None:
+            from snowslide.io.roof_mesh import roof_dir, write_roof_vtu
+
+            path = roof_dir(self.run_dir) / "roof.vtu"
+            written.append(write_roof_vtu(self.roof, path))
+        return written

@@ -3,9 +3,8 @@
 The mesh is the whole house (no built-in box walls): each triangle takes the
 look of its surface's material (``RoofGeometry.group_material``) when its face
 holds snow, and the wall look when it does not (walls, gable ends, dormer
-cheeks) or when its material is ``"wall"``. Looks are POV-Ray textures
-declared here; :data:`LOOKS` maps material names to them, and a material it
-does not know gets :data:`NEUTRAL`, a plain grey.
+cheeks) or when its material is ``"wall"`` (:mod:`snowslide.looks`). Each
+look is a POV-Ray texture declared here, or the built-in house's.
 """
 
 from __future__ import annotations
@@ -13,9 +12,10 @@ from __future__ import annotations
 import io
 
 import numpy as np
-from numpy.typing import NDArray
 
 from snowslide.geometry import RoofGeometry
+from snowslide.io.roof_mesh import welded
+from snowslide.looks import triangle_looks
 
 # Roofing: metal is dark and a little glossy (as the built-in RoofMetal);
 # shingles and bitumen are matt, granular and near black; single-ply
@@ -34,48 +34,6 @@ LOOK_TEXTURES = {
     "RoofNeutral": "pigment { rgb <0.42, 0.42, 0.42> }\n"
     "  finish { ambient 0 diffuse 0.7 }",
 }
-LOOKS = {
-    "metal": "RoofMetal",
-    "standing_seam_metal": "RoofMetal",
-    "painted_steel": "RoofMetal",
-    "asphalt_shingle": "RoofShingle",
-    "modified_bitumen": "RoofBitumen",
-    "epdm": "RoofMembrane",
-    "tpo": "RoofMembrane",
-    "pvc": "RoofMembrane",
-    "wall": "Wall",
-}
-WALL, NEUTRAL = "Wall", "RoofNeutral"
-# linear RGB of each look for the preview and the OBJ export's .mtl
-LOOK_RGB = {
-    "RoofMetal": (0.16, 0.19, 0.22),
-    "RoofShingle": (0.12, 0.115, 0.11),
-    "RoofBitumen": (0.14, 0.13, 0.12),
-    "RoofMembrane": (0.11, 0.115, 0.12),
-    "Wall": (0.48, 0.31, 0.19),
-    "RoofNeutral": (0.42, 0.42, 0.42),
-}
-
-
-def triangle_looks(roof: RoofGeometry) -> NDArray[np.str_]:
-    """(T,) look (texture name) of each triangle of a mesh roof."""
-    face = roof.tri_face
-    material = np.asarray(roof.group_material)[roof.face_group[face]]
-    looks = np.array([LOOKS.get(str(m).lower(), NEUTRAL) for m in material])
-    looks[~roof.face_is_roof[face]] = WALL
-    return looks
-
-
-def welded(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """(V, 3) distinct corners [m] and (T, 3) vertex indices of the triangles.
-
-    Corners equal to 1e-9 m are one vertex (the mesh was welded on reading
-    to about that precision, ``scene.mesh.io``).
-    """
-    corners = roof.tri.reshape(-1, 3)
-    key = np.round(corners / 1e-9).astype(np.int64)
-    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    return corners[first], inverse.reshape(-1, 3).astype(np.int64)
 
 
 def mesh_house_text(roof: RoofGeometry) -> str:
