@@ -118,13 +118,18 @@ def landing_map(
     path = Path(path) if path else run_dir / LANDING_PNG
     if events is None:
         events = landing.first_contacts(run_dir)
-    outlines = load_geometry(run_dir).outlines()
+    geometry = load_geometry(run_dir)
+    outlines = geometry.outlines()  # a mesh: its roof triangles
     fig, ax = plt.subplots(figsize=(7, 6), dpi=120)
     for k, outline in enumerate(outlines):
         ax.fill(*outline.T, color="0.85", zorder=0, label="roof" if k == 0 else None)
-        ax.plot(*outline.T, color="0.4", lw=1, zorder=1)
-    eave = outlines[0][:2]  # the first face's eave edge, y = 0
-    ax.plot(*eave.T, color="tab:red", lw=2.5, zorder=2, label="eave")
+        ax.plot(*outline.T, color="0.4", lw=1 if not geometry.is_mesh else 0.5,
+                zorder=1)  # fmt: skip
+    # the first face's eave edge, y = 0; a mesh: all its eave lines
+    eaves = geometry.eave_segments[:, :, :2] if geometry.is_mesh else [outlines[0][:2]]
+    for k, eave in enumerate(eaves):
+        ax.plot(*eave.T, color="tab:red", lw=2.5, zorder=2,
+                label="eave" if k == 0 else None)  # fmt: skip
     n = len(events["t"])
     if n:
         value = events[color]
@@ -145,12 +150,22 @@ def landing_map(
         )
         label = "fragment mass [kg]" if color == "mass" else "impact speed [m/s]"
         fig.colorbar(sc, ax=ax, label=label)
-        far = float(events["y"].max())
+        if geometry.is_mesh:  # beyond the nearest eave, outward (snowslide.eaves)
+            from snowslide.eaves import eaves as eave_lines
+
+            xy = np.column_stack([events["x"], events["y"]])
+            far = float(eave_lines(geometry).throw(xy)[0].max())
+        else:
+            far = float(events["y"].max())
         ax.set_title(f"{n} first ground contacts; farthest {far:.2f} m from the eave")
     else:
         ax.set_title("no fragment reached the ground")
-    ax.set_xlabel("x along the eave [m]")
-    ax.set_ylabel("y from the eave [m]  (snow slides toward +y)")
+    if geometry.is_mesh:
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        ax.set_xlabel("x along the eave [m]")
+        ax.set_ylabel("y from the eave [m]  (snow slides toward +y)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper right", fontsize=8)

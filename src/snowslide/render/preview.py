@@ -35,7 +35,15 @@ def _roof_z(roof: RoofGeometry, x: float, y: float) -> float:
 
 def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
     """(polygon (4, 3) [m], base colour) of the house walls and the roof faces;
-    walls are quads whose tops follow the roof (a gable end as two quads)."""
+    walls are quads whose tops follow the roof (a gable end as two quads).
+    A mesh roof: each of its triangles (the whole house) in its look's colour
+    (snowslide.looks), as a quad whose last corner repeats the third."""
+    if roof.is_mesh:
+        from snowslide.looks import RGB, triangle_looks
+
+        quads = np.concatenate([roof.tri, roof.tri[:, 2:]], axis=1)
+        return [(q, RGB[look]) for q, look in zip(quads, triangle_looks(roof),
+                                                  strict=True)]  # fmt: skip
     lo, hi = house_box(roof)
     eave = min(0.3, 0.18 * float(roof.length[0]))
     x0, x1 = lo[0] + 0.5 * eave, hi[0] - 0.5 * eave
