@@ -32,7 +32,10 @@ def snow_on_roof(
     geo: RoofGeometry, spacing: float = 0.25, radius: float = 0.03
 ) -> np.ndarray:
     """(N, 3) [m] centres one radius above every roof face, on a square grid
-    of ``spacing`` in each face's frame, kept where ``geo.covers`` them."""
+    of ``spacing`` in each face's frame, kept where they lie over a triangle
+    of that face (a mesh face's bounding rectangle is larger than the face)."""
+    from snowslide.analysis.hazard_mesh import on_face
+
     out = []
     for f in geo.roof_faces:
         a = np.arange(0.5 * spacing, geo.width[f], spacing)
@@ -40,7 +43,7 @@ def snow_on_roof(
         aa, ss = np.meshgrid(a, s, indexing="ij")
         local = np.column_stack([aa.ravel(), ss.ravel(), np.full(aa.size, radius)])
         x = geo.world(int(f), local)
-        out.append(x[geo.covers(x)])
+        out.append(x[on_face(geo, int(f), x)] if geo.is_mesh else x)
     return np.concatenate(out)
 
 
