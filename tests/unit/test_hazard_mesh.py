@@ -148,3 +148,32 @@ def test_a_surface_material_sets_the_friction(mesh_run, tmp_path):
         fh.write("\n[materials.metal]\nmu_kinetic = 0.08\n")
     assert RoofInfo.from_run(copy).mu_kinetic == 0.08
     assert RoofInfo.from_run(run).mu_kinetic != 0.08  # roof.mu_kinetic otherwise
+
+
+def test_a_mesh_roof_without_eaves_is_a_one_line_error(mesh_run, tmp_path, capsys):
+    """A roof with no open lower edge (walled all round): nothing to measure
+    a throw from; ``snowslide hazard`` says so in one line, status 2."""
+    import dataclasses
+
+    from snowslide.cli import main
+
+    _, geo, frames, _ = mesh_run
+    shut = dataclasses.replace(geo, eave_segments=np.zeros((0, 2, 3)))
+    copy = write_mesh_run(tmp_path / "run", shut, frames)
+    assert main(["hazard", str(copy), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "no eave" in err
+
+
+def test_on_face_in_chunks_is_the_same(monkeypatch):
+    from snowslide.analysis import hazard_mesh
+
+    geo = example_geometry("standing_seam")  # faces of many 0.5 m panels
+    rng = np.random.default_rng(3)
+    lo, hi = geo.tri.reshape(-1, 3).min(0), geo.tri.reshape(-1, 3).max(0)
+    x = rng.uniform(lo, hi + [0, 0, 0.5], (500, 3))
+    face = int(geo.roof_faces[0])
+    whole = hazard_mesh.on_face(geo, face, x)
+    monkeypatch.setattr(hazard_mesh, "CHUNK", 7)  # a few points a pass
+    np.testing.assert_array_equal(hazard_mesh.on_face(geo, face, x), whole)
+    assert 0 < whole.sum() < len(x)  # the sample lands both on and off it

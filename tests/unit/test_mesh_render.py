@@ -180,3 +180,11 @@ def test_preview_draws_the_mesh_house(mesh_runs, name, tmp_path):
     assert img.std(axis=(0, 1)).min() > 0.05
     wall, _ = _wall_and_snow_pixels(run, name, img)
     assert wall[0] > wall[2] + 0.1
+
+
+def test_camera_frames_a_mesh_house_without_eaves():
+    geo = example_geometry("porch")
+    shut = dataclasses.replace(geo, eave_segments=np.zeros((0, 2, 3)))
+    cam = default_camera(shut, aspect=W / H)
+    pix, depth = cam.project(shut.tri.reshape(-1, 3), W, H)
+    assert (depth > 0).all() and ((pix >= 0) & (pix <= [W, H])).all()

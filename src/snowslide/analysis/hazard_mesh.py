@@ -27,6 +27,8 @@ from numpy.typing import NDArray
 from snowslide.eaves import Eaves, eaves, pitch_deg
 from snowslide.geometry import RoofGeometry
 
+CHUNK = 1 << 20  # point-triangle pairs per pass of on_face (~100 MB of work arrays)
+
 
 def mesh_friction(run_dir: str | Path, roof: RoofGeometry, face: int) -> float:
     """Kinetic friction of ``face``'s surface: its ``[materials.NAME]``
@@ -41,8 +43,16 @@ def mesh_friction(run_dir: str | Path, roof: RoofGeometry, face: int) -> float:
 
 
 def mesh_roof_fields(run_dir: str | Path, roof: RoofGeometry) -> dict:
-    """The :class:`~snowslide.analysis.hazard.RoofInfo` fields of a mesh roof."""
-    lines = eaves(roof)
+    """The :class:`~snowslide.analysis.hazard.RoofInfo` fields of a mesh roof;
+    RunFolderError (one line) if it has no eave to measure from."""
+    from snowslide.io.runfolder import RunFolderError
+
+    try:
+        lines = eaves(roof)
+    except ValueError as exc:
+        raise RunFolderError(
+            f"{run_dir}: {exc}: no throw distance to measure"
+        ) from None
     k = lines.main()
     face = int(lines.face[k])
     return {
@@ -105,12 +115,18 @@ def on_face(roof: RoofGeometry, face: int, x: NDArray) -> NDArray[np.bool_]:
     above its plane."""
     tri = roof.tri[roof.tri_face == face]
     n = roof.normal[face]
-    rel = np.asarray(x, dtype=np.float64)[:, None, :] - tri[None, :, 0]  # (M, T, 3)
-    ok = rel @ n > 0.0
+    x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
     # either winding: turn each triangle's edge normals by its own orientation
     turn = np.sign(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) @ n)
-    for i in range(3):
-        a, b = tri[:, i], tri[:, (i + 1) % 3]
-        inward = turn[:, None] * np.cross(n, b - a)  # (T, 3), into the triangle
-        ok &= np.einsum("mtk,tk->mt", x[:, None, :] - a[None], inward) >= 0.0
-    return ok.any(axis=1)
+    inward = [
+        turn[:, None] * np.cross(n, tri[:, (i + 1) % 3] - tri[:, i]) for i in range(3)
+    ]  # (T, 3) each, into the triangle
+    out = np.zeros(len(x), dtype=np.bool_)
+    step = max(1, CHUNK // max(len(tri), 1))  # points per pass: ~CHUNK pairs
+    for lo in range(0, len(x), step):
+        p = x[lo : lo + step, None, :]  # (M, 1, 3)
+        ok = (p - tri[None, :, 0]) @ n > 0.0
+        for i in range(3):
+            ok &= np.einsum("mtk,tk->mt", p - tri[None, :, i], inward[i]) >= 0.0
+        out[lo : lo + step] = ok.any(axis=1)
+    return out

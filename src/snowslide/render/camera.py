@@ -121,6 +121,8 @@ def _landing_points(roof: RoofGeometry) -> NDArray[np.float64]:
     ``LANDING`` times its height."""
     from snowslide.eaves import eaves
 
+    if len(roof.eave_segments) == 0:  # nothing slides off: the house only
+        return np.zeros((0, 3))
     e = eaves(roof)
     k = e.main()
     out = LANDING * float(e.height[k]) * e.outward[k]
@@ -135,6 +137,10 @@ def _view_frame(roof: RoofGeometry) -> tuple[NDArray, NDArray, float]:
         return np.array([0.0, 1.0]), np.array([1.0, 0.0]), float(roof.origin[0, 2])
     from snowslide.eaves import eaves
 
+    if len(roof.eave_segments) == 0:  # no open lower edge: as a built-in roof,
+        # from the lowest roof corner
+        low = float(roof.tri[roof.face_is_roof[roof.tri_face]][..., 2].min())
+        return np.array([0.0, 1.0]), np.array([1.0, 0.0]), low
     e = eaves(roof)
     k = e.main()
     return e.outward[k], e.along[k], float(e.height[k])
