@@ -22,6 +22,7 @@ SKY_TOP, SKY_LOW = (0.3, 0.47, 0.8), (0.7, 0.78, 0.88)
 SNOW, ROOF = (0.94, 0.96, 1.0), (0.16, 0.19, 0.22)
 WALL, GROUND = (0.48, 0.31, 0.19), (0.28, 0.27, 0.25)
 GAMMA = 1.0 / 2.2
+PIECE = 0.6  # [m] longest edge of a mesh house's pieces in the preview
 
 
 def _roof_z(roof: RoofGeometry, x: float, y: float) -> float:
@@ -36,14 +37,16 @@ def _roof_z(roof: RoofGeometry, x: float, y: float) -> float:
 def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
     """(polygon (4, 3) [m], base colour) of the house walls and the roof faces;
     walls are quads whose tops follow the roof (a gable end as two quads).
-    A mesh roof: each of its triangles (the whole house) in its look's colour
-    (snowslide.looks), as a quad whose last corner repeats the third."""
+    A mesh roof: its triangles (the whole house) in their looks' colours
+    (snowslide.looks), cut to pieces of at most :data:`PIECE` so that the
+    painter's sort by depth holds near the snow, each as a quad whose last
+    corner repeats the third."""
     if roof.is_mesh:
         from snowslide.looks import RGB, triangle_looks
 
-        quads = np.concatenate([roof.tri, roof.tri[:, 2:]], axis=1)
-        return [(q, RGB[look]) for q, look in zip(quads, triangle_looks(roof),
-                                                  strict=True)]  # fmt: skip
+        tri, looks = _pieces(roof.tri, triangle_looks(roof))
+        quads = np.concatenate([tri, tri[:, 2:]], axis=1)
+        return [(q, RGB[look]) for q, look in zip(quads, looks, strict=True)]
     lo, hi = house_box(roof)
     eave = min(0.3, 0.18 * float(roof.length[0]))
     x0, x1 = lo[0] + 0.5 * eave, hi[0] - 0.5 * eave
@@ -68,6 +71,27 @@ def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
         quad = np.array([o, o + w * a, o + w * a + length * b, o + length * b])
         polys.append((quad, ROOF))
     return polys
+
+
+def _pieces(tri: NDArray, looks: NDArray, levels: int = 5):
+    """Triangles (T, 3, 3) split in four at their edge midpoints, up to
+    ``levels`` times, until every edge is at most :data:`PIECE` [m]."""
+    for _ in range(levels):
+        edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+        big = edge > PIECE
+        if not big.any():
+            break
+        a, b, c = tri[big, 0], tri[big, 1], tri[big, 2]
+        ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
+        split = np.concatenate(
+            [
+                np.stack(t, axis=1)
+                for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))
+            ]
+        )
+        tri = np.concatenate([tri[~big], split])  # fmt: skip
+        looks = np.concatenate([looks[~big], np.tile(looks[big], 4)])
+    return tri, looks
 
 
 def render_preview(
