@@ -17,7 +17,7 @@ from snowslide.config import (
     parse_override,
 )
 from snowslide.config.lattice import pack_extent
-from snowslide.config.schema import GROUND_DEFAULTS
+from snowslide.config.schema import GROUND_DEFAULTS, NAMED_TABLES
 
 # -- defaults ---------------------------------------------------------------
 
@@ -54,7 +54,8 @@ def test_default_density_range_is_fastened_snow() -> None:
 
 
 def test_scenario_has_the_designs_sections() -> None:
-    assert tuple(Scenario.model_fields) == SECTIONS
+    assert tuple(Scenario.model_fields) == SECTIONS + NAMED_TABLES
+    assert NAMED_TABLES == ("materials",)  # [materials.NAME] (DESIGN §8)
     assert SECTIONS == (
         "simulation",
         "roof",

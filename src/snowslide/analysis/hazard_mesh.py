@@ -31,15 +31,20 @@ CHUNK = 1 << 20  # point-triangle pairs per pass of on_face (~100 MB of work arr
 
 
 def mesh_friction(run_dir: str | Path, roof: RoofGeometry, face: int) -> float:
-    """Kinetic friction of ``face``'s surface: its ``[materials.NAME]``
-    ``mu_kinetic`` in the resolved scenario if it has one, else ``roof.mu_kinetic``."""
+    """Kinetic friction of ``face``'s surface: its material as the run
+    resolved it (the table's values, overridden by the resolved scenario's
+    ``[materials.NAME]``), else ``roof.mu_kinetic``."""
+    from snowslide.config.materials import resolve_material
+    from snowslide.errors import ScenarioError
+
     with open(Path(run_dir) / "scenario.toml", "rb") as fh:
         scenario = tomllib.load(fh)
     material = str(roof.group_material[roof.face_group[face]])
-    own = scenario.get("materials", {}).get(material, {}).get("mu_kinetic")
-    if isinstance(own, int | float) and not isinstance(own, bool):
-        return float(own)
-    return float(scenario["roof"]["mu_kinetic"])
+    try:
+        table = scenario.get("materials", {}).get(material)
+        return float(resolve_material(material, table).mu_kinetic)
+    except ScenarioError:  # a hand-made run folder's unknown material
+        return float(scenario["roof"]["mu_kinetic"])
 
 
 def mesh_roof_fields(run_dir: str | Path, roof: RoofGeometry) -> dict:

@@ -44,6 +44,8 @@ SECTIONS = (
     "simulation", "roof", "snowpack", "bonds", "contact", "ground", "output",
     "weather", "thermal",
 )  # fmt: skip
+# tables of named tables, not key = value sections: [materials.NAME]
+NAMED_TABLES = ("materials",)
 ISOTHERMAL_MAX_DURATION = 3600.0  # [s] without weather: an hour of real time
 
 
@@ -213,6 +215,22 @@ class Snowpack(_Section):
             )
         if self.moisture_depth_weight + self.moisture_noise <= 0.0:
             raise ValueError("snowpack.moisture_*: at least one weight must be > 0")
+        if self.depth != "auto" and not (
+            math.isfinite(self.depth) and 0.0 < self.depth <= 100.0
+        ):
+            raise ValueError(
+                f"snowpack.depth = {self.depth!r}: allowed 'auto' or 0 < depth <= 100 m"
+            )
+        gaps = (
+            self.overhang.values()
+            if isinstance(self.overhang, dict)
+            else [self.overhang]
+        )
+        if not all(math.isfinite(g) and -100.0 < g < 100.0 for g in gaps):
+            raise ValueError(
+                f"snowpack.overhang = {self.overhang!r}: allowed metres in "
+                "(-100, 100), or a table {surface = metres}"
+            )
         if not (-1000.0 < self.eave_gap < 1000.0):
             raise ValueError(
                 f"snowpack.eave_gap = {self.eave_gap!r}: allowed -1000 < gap < 1000 m"
