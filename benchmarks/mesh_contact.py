@@ -10,7 +10,7 @@ mesh roof's step that the triangles add:
 
     share = (t_mesh - t_plane) / t_mesh
 
-    .venv/bin/python benchmarks/mesh_contact.py               # N = 48,000, 1,000 triangles
+    .venv/bin/python benchmarks/mesh_contact.py   # N = 48,000, 1,000 triangles
     .venv/bin/python benchmarks/mesh_contact.py --n 6000 --json out.json
 
 Compare only figures from one run: this machine's speed drifts.

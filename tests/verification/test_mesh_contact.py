@@ -117,10 +117,17 @@ def test_the_coulomb_threshold_is_the_planes(n_triangles, margin, slides):
         model = scene.model
         if mesh:
             model = with_mesh_roof(model, random_triangulation(sc, n_triangles))
-        moved.append(float(np.linalg.norm(com_after(model, scene.state, 0.5))))
+        eng = Engine(model, scene.state, DT)
+        assert eng.advance(round(0.3 / DT)) == 0  # the start-up slip (~6 mm)
+        x0 = scene.state.x.mean(axis=0).copy()
+        assert eng.advance(round(0.3 / DT)) == 0
+        moved.append(float(np.linalg.norm(scene.state.x.mean(axis=0) - x0)))
+    # sliding at 0.97: a = 0.03 g sin(30) gives >= 2 cm in [0.3, 0.6] s;
+    # holding, the stuck block creeps by the stick springs' rounding only
     for d in moved:
-        # sliding: 1/2 a t^2 >= 0.6 mm even at 0.97; holding: springs' creep
-        assert (d > 5e-3) == slides, moved
+        assert (d > 1e-3) == slides, moved
+        assert slides or d < 1e-5, moved
+    assert moved[0] == pytest.approx(moved[1], rel=1e-6, abs=1e-9)
 
 
 def one_particle(roof_vertices, triangles, x, mu=2.0, v=(0.0, 0.0, 0.0)):
