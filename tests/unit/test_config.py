@@ -54,7 +54,8 @@ def test_default_density_range_is_fastened_snow() -> None:
 
 
 def test_scenario_has_the_designs_sections() -> None:
-    assert tuple(Scenario.model_fields) == SECTIONS
+    # [[guards]] is a list of tables, not a section (no --set guards.key)
+    assert tuple(Scenario.model_fields) == (*SECTIONS, "guards")
     assert SECTIONS == (
         "simulation",
         "roof",

@@ -18,11 +18,16 @@ def unknown(kind: str, name: str, allowed: tuple[str, ...] | list[str]) -> str:
 
 
 def check_known_keys(
-    data: dict[str, Any], sections: dict[str, type[BaseModel]]
+    data: dict[str, Any],
+    sections: dict[str, type[BaseModel]],
+    lists: tuple[str, ...] = (),
 ) -> None:
-    """Raise :class:`ScenarioError` for a section or key the schema lacks."""
-    names = tuple(sections)
+    """Raise :class:`ScenarioError` for a section or key the schema lacks;
+    ``lists``: names of lists of tables (``[[guards]]``) checked elsewhere."""
+    names = (*sections, *lists)
     for section, body in data.items():
+        if section in lists:
+            continue
         if section not in sections:
             raise ScenarioError(unknown("section", section, names))
         if not isinstance(body, dict):
@@ -43,6 +48,14 @@ def format_validation_error(exc: ValidationError) -> str:
     errors = exc.errors(include_url=False)
     err = errors[0]
     msg = err["msg"]
+    loc = err["loc"]
+    if len(loc) >= 2 and loc[0] == "guards" and isinstance(loc[1], int):
+        # a [[guards]] table: guards[n].key (its own checks name only the key)
+        prefix = f"guards[{loc[1]}]."
+        if msg.startswith("Value error, "):
+            return prefix + msg.removeprefix("Value error, ")
+        key = prefix + ".".join(str(p) for p in loc[2:3])
+        return f"{key} = {err.get('input')!r}: {msg[0].lower()}{msg[1:]}"
     if msg.startswith("Value error, "):
         return msg.removeprefix("Value error, ")
     field = [str(p) for p in err["loc"][:2]]

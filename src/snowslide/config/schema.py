@@ -21,6 +21,7 @@ from pydantic import (
     Field,
     FiniteFloat,  # keys without an upper bound: inf would pass gt/ge
     ValidationError,
+    field_validator,
     model_validator,
 )
 
@@ -30,6 +31,7 @@ from snowslide.config.errors import (
     format_validation_error,
     unknown,
 )
+from snowslide.config.guards import Guard, check_guard_tables, check_on_planar_roof
 from snowslide.config.lattice import pack_extent
 from snowslide.config.materials import (
     FREEZE_STRENGTH,
@@ -325,6 +327,12 @@ class Scenario(_Section):
     output: Output = Output()
     weather: Weather = Weather()
     thermal: Thermal = Thermal()
+    guards: tuple[Guard, ...] = ()  # [[guards]] (config.guards); not a section
+
+    @field_validator("guards", mode="before")
+    @classmethod
+    def _guard_list(cls, value: Any) -> Any:
+        return tuple(value) if isinstance(value, list) else value  # TOML arrays
 
     @model_validator(mode="after")
     def _duration(self) -> Scenario:
@@ -352,7 +360,9 @@ class Scenario(_Section):
         """Validate a nested mapping; raise :class:`ScenarioError` on bad input."""
         if not isinstance(data, dict):
             raise ScenarioError("scenario must be a table of sections")
-        check_known_keys(data, _section_models())
+        check_known_keys(data, _section_models(), lists=("guards",))
+        if "guards" in data:
+            check_guard_tables(data["guards"])
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
@@ -443,9 +453,13 @@ class Scenario(_Section):
         data = self.model_dump()
         data["roof"].update(updates)
         data["ground"].update(ground)
+        for guard, table in zip(self.guards, data["guards"], strict=True):
+            table["height"] = guard.height_m  # "auto": the kind's default
         out = Scenario.from_dict(data)
         length = out.roof.length
         assert length != "auto"
+        if out.roof.shape in ("shed", "gable"):
+            check_on_planar_roof(out.guards, out.roof.shape, length)
         if self.snowpack.eave_gap + along > length:
             raise ScenarioError(
                 f"snowpack.eave_gap = {self.snowpack.eave_gap!r}: the pack "
@@ -474,4 +488,5 @@ def _section_models() -> dict[str, type[BaseModel]]:
     return {
         name: field.annotation  # type: ignore[misc]
         for name, field in Scenario.model_fields.items()
+        if name in SECTIONS
     }

@@ -65,6 +65,8 @@ def run_key(scenario: Scenario) -> str:
     for dotted in HASH_IGNORED:
         section, key = dotted.split(".")
         data[section].pop(key, None)
+    if not data["guards"]:  # a run without guards keeps the key it had before them
+        del data["guards"]
     import tomli_w
 
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()[:16]
