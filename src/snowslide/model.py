@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from snowslide.constants import GRAVITY
 from snowslide.geometry import RoofGeometry
+from snowslide.guardset import GuardSet
 from snowslide.physics.contact import ContactLaw
 from snowslide.physics.ground import GroundLaw
 from snowslide.physics.roof import RoofLaw
@@ -177,6 +178,7 @@ class Model:
                       of roof_law's friction, wet = kinetic, no freeze bond or
                       glide
     gravity         : [m/s^2] magnitude, along -z
+    guards          : :class:`GuardSet` the snow guards on the roof; default none
     """
 
     radius: NDArray[np.float64]
@@ -191,6 +193,7 @@ class Model:
     roof: RoofGeometry
     surfaces: RoofSurfaces | None = None
     gravity: float = GRAVITY
+    guards: GuardSet | None = None
     inertia: NDArray[np.float64] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -200,6 +203,8 @@ class Model:
             surfaces = RoofSurfaces.uniform(self.roof.n_faces, r.mu_s, r.mu_k, r.mu_k,
                                             0.0, 0.0)  # fmt: skip
             object.__setattr__(self, "surfaces", surfaces)
+        if self.guards is None:
+            object.__setattr__(self, "guards", GuardSet.empty())
 
     @property
     def n(self) -> int:

@@ -48,6 +48,10 @@ class State:
     refrozen      : (N,)   float64  [-] share of the mass that is refrozen melt
     water_totals  : (4,)   float64  heat in [J], runoff [kg], runoff heat [J],
                                     melt [kg] since the start
+    guard_intact  : (G,)   bool     False once the guard has failed, for good
+    guard_load    : (G, 3) float64  [N] force of the snow on each guard, last step
+    guard_peak    : (G,)   float64  [N] largest |guard_load| of any step so far
+    guard_failed_t: (G,)   float64  [s] time it failed; NaN while it holds
     step          : steps taken;  rebuilds : neighbour builds during stepping
     time_base, step_base : the physical time [s] at step ``step_base`` (the
                     slow clock moves time on without steps)
@@ -78,6 +82,10 @@ class State:
     roof_water: NDArray[np.float64]
     refrozen: NDArray[np.float64]
     water_totals: NDArray[np.float64]
+    guard_intact: NDArray[np.bool_]
+    guard_load: NDArray[np.float64]
+    guard_peak: NDArray[np.float64]
+    guard_failed_t: NDArray[np.float64]
     step: int = 0
     rebuilds: int = 0
     time_base: float = 0.0
@@ -98,11 +106,13 @@ class State:
         omega: NDArray | None = None,
         temperature: NDArray | None = None,
         roof_state: int = 1,
+        n_guards: int = 0,
     ) -> State:
         """Particles at ``x`` (at rest unless ``v``/``omega``), stuck to the roof
         with interface ``roof_state`` (physics.roof; default ADHERED), every
-        bond intact at its rest length ``rest_length`` (B,) [m], no neighbour
-        lists yet (the engine builds them)."""
+        bond intact at its rest length ``rest_length`` (B,) [m], ``n_guards``
+        guards holding and unloaded, no neighbour lists yet (the engine
+        builds them)."""
         n = len(x)
         n_bonds = len(rest_length)
         x = np.ascontiguousarray(x, dtype=np.float64)
@@ -132,6 +142,10 @@ class State:
             roof_water=np.zeros(n),
             refrozen=np.zeros(n),
             water_totals=np.zeros(4),
+            guard_intact=np.ones(n_guards, dtype=np.bool_),
+            guard_load=np.zeros((n_guards, 3)),
+            guard_peak=np.zeros(n_guards),
+            guard_failed_t=np.full(n_guards, np.nan),
         )
 
     def arrays(self) -> dict[str, np.ndarray]:

@@ -42,7 +42,9 @@ def _container(name: str, fields: tuple[str, ...], doc: str):
 MODEL_FIELDS = (
     "radius mass inertia bond_ptr bond_j in_ptr in_bond "
     "roof_origin roof_up roof_across roof_normal roof_length roof_width "
-    "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_glide"
+    "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_glide "
+    "guard_origin guard_up guard_across guard_normal guard_length guard_width "
+    "plate_guard guard_capacity"
 ).split()
 PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
@@ -52,9 +54,12 @@ PARAM_FIELDS = (
 LAW_FIELDS = ("k_n", "eta_n", "limit", "cohesion", "adhesion")
 STATE_FIELDS = (
     "x v omega shear intact bond_rest roof_spring roof_stuck roof_face "
-    "roof_state ground_spring ground_dent x_ref shift nl_ptr nl_j nl_hist"
+    "roof_state ground_spring ground_dent x_ref shift nl_ptr nl_j nl_hist "
+    "guard_intact guard_load guard_peak"
 ).split()
-WORK_FIELDS = ("force", "torque", "force_j", "torque_j")
+WORK_FIELDS = (
+    "force", "torque", "force_j", "torque_j", "guard_force", "guard_hit", "guard_broke"
+)  # fmt: skip
 
 KModelType, KModel = _container(
     "KModel", tuple(MODEL_FIELDS), "The Model's arrays (fixed for a run)."
@@ -71,7 +76,8 @@ KStateType, KState = _container(
 KWorkType, KWork = _container(
     "KWork",
     WORK_FIELDS,
-    "Scratch: per-particle force/torque, per-bond far-end force/torque (float32).",
+    "Scratch: per-particle force/torque, per-bond far-end force/torque (float32), "
+    "per-particle guard force and guard, per-guard step of failure in a call.",
 )
 
 # Python globals keep the dynamically made classes importable by name, which
@@ -82,9 +88,10 @@ globals().update(
 globals()["KWorkType"] = KWorkType
 
 
-def kernel_model(model) -> KModel:
-    """The kernels' view of a :class:`snowslide.model.Model` (shared memory)."""
-    b, roof = model.bonds, model.roof
+def kernel_model(model, guards_hold: bool = False) -> KModel:
+    """The kernels' view of a :class:`snowslide.model.Model` (shared memory);
+    ``guards_hold``: every guard unbreakable (the quiet start, simulate.settle)."""
+    b, roof, g = model.bonds, model.roof, model.guards
     values = {
         "radius": model.radius,
         "mass": model.mass,
@@ -95,6 +102,12 @@ def kernel_model(model) -> KModel:
         "in_bond": b.in_bond,
         **{f"roof_{k}": v for k, v in roof.arrays().items()},
         **{f"surf_{k}": v for k, v in model.surfaces.arrays().items()},
+        **{
+            f"guard_{k}": getattr(g, f"plate_{k}")
+            for k in ("origin", "up", "across", "normal", "length", "width")
+        },  # fmt: skip
+        "plate_guard": g.plate_guard,
+        "guard_capacity": np.full(g.n, np.inf) if guards_hold else g.capacity,
     }
     return KModel(*(values[f] for f in MODEL_FIELDS))
 
@@ -141,13 +154,18 @@ def kernel_state(state) -> KState:
     return KState(*(getattr(state, f) for f in STATE_FIELDS))
 
 
-def work_arrays(n: int, n_bonds: int) -> dict[str, np.ndarray]:
-    """Scratch arrays for ``n`` particles and ``n_bonds`` bonds, by name."""
+def work_arrays(n: int, n_bonds: int, n_guards: int = 0) -> dict[str, np.ndarray]:
+    """Scratch arrays for ``n`` particles, ``n_bonds`` bonds and ``n_guards``
+    guards, by name (no guards: empty guard scratch, which no pass touches)."""
+    ng = n if n_guards > 0 else 0
     return {
         "force": np.zeros((n, 3)),
         "torque": np.zeros((n, 3)),
         "force_j": np.zeros((n_bonds, 3), dtype=np.float32),
         "torque_j": np.zeros((n_bonds, 3), dtype=np.float32),
+        "guard_force": np.zeros((ng, 3)),
+        "guard_hit": np.full(ng, -1, dtype=np.int64),
+        "guard_broke": np.full(n_guards, -1, dtype=np.int64),
     }
 
 

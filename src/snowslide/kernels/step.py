@@ -2,8 +2,9 @@
 
 Two parallel passes per step: :func:`kernels.pairs.pair_pass` (gravity, the
 bonds each particle owns, its Verlet contacts) and :func:`finish_pass` (the
-bonds of which it is the far end, roof, ground, integration), then the
-neighbour lists are rebuilt when a particle has moved far enough. Every
+bonds of which it is the far end, roof, guards, ground, integration), then,
+with guards, the serial sum of the force on each (:func:`guard_loads`), and
+the neighbour lists are rebuilt when a particle has moved far enough. Every
 function takes the containers of kernels.containers.
 """
 
@@ -19,7 +20,7 @@ from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.grid import rebuild
 from snowslide.kernels.pairs import Load, pair_pass
-from snowslide.kernels.surfaces import ground_contact, roof_contact
+from snowslide.kernels.surfaces import ground_contact, guard_contact, roof_contact
 from snowslide.physics.ground import GroundLaw
 from snowslide.physics.roof import RoofLaw
 
@@ -68,8 +69,10 @@ def integrate(i, f, t, mass, inertia, dt, drag, n, x, v, omega):
 
 @njit(**JIT, parallel=True)
 def finish_pass(model, params, laws, state, work, limit2):
-    """Pass 2: gather, roof, ground, integrate; each particle reads only its
-    own state and the bond slots, so it updates x, v, omega in place.
+    """Pass 2: gather, roof, guards, ground, integrate; each particle reads
+    only its own state and the bond slots, so it updates x, v, omega in
+    place. Without guards their contact is skipped (the same arithmetic, bit
+    for bit, as before guards existed).
 
     A particle counts as moved when its displacement since the last neighbour
     build, less ``state.shift`` (c), exceeds sqrt(limit2). Any c is valid: two
@@ -105,6 +108,19 @@ def finish_pass(model, params, laws, state, work, limit2):
     surf_mu_wet = model.surf_mu_wet
     surf_freeze = model.surf_freeze
     surf_glide = model.surf_glide
+    g_origin = model.guard_origin
+    g_up = model.guard_up
+    g_across = model.guard_across
+    g_normal = model.guard_normal
+    g_length = model.guard_length
+    g_width = model.guard_width
+    plate_guard = model.plate_guard
+    guard_intact = state.guard_intact
+    guard_force = work.guard_force
+    guard_hit = work.guard_hit
+    has_guards = g_origin.shape[0] > 0
+    roof_k = params.roof_k
+    roof_zeta = params.roof_zeta
     adhesion = laws.adhesion
     force = work.force
     torque = work.torque
@@ -142,8 +158,17 @@ def finish_pass(model, params, laws, state, work, limit2):
                 surf_glide=surf_glide, dt=dt, roof_spring=roof_spring,
                 roof_stuck=roof_stuck, roof_face=roof_face, roof_state=roof_state,
             )  # fmt: skip
+            f = touch.force
+            if has_guards:
+                f = guard_contact(
+                    i, f, x=x, v=v, radius=radius, mass=mass, origin=g_origin,
+                    up=g_up, across=g_across, normal=g_normal, length=g_length,
+                    width=g_width, plate_guard=plate_guard, guard_intact=guard_intact,
+                    k=roof_k, zeta=roof_zeta, guard_force_out=guard_force,
+                    guard_hit=guard_hit,
+                )  # fmt: skip
             f = ground_contact(
-                i, touch.force, x=x, v=v, radius=radius, mass=mass, law=ground_law,
+                i, f, x=x, v=v, radius=radius, mass=mass, law=ground_law,
                 dt=dt, ground_spring=ground_spring, ground_dent=ground_dent,
             )  # fmt: skip
             integrate(i, f, load.torque, mass, inertia, dt, touch.drag, touch.normal,
@@ -161,6 +186,34 @@ def finish_pass(model, params, laws, state, work, limit2):
     return bad, moved, lo0, lo1, lo2, hi0, hi1, hi2
 
 
+@njit(**JIT)
+def guard_loads(model, state, work, step):
+    """The force of the snow on each guard: minus the sum of its pushes on the
+    particles of this step (serial, in particle order: the same sums for any
+    thread count). Keeps each guard's peak |F|; a holding guard whose |F|
+    passes its capacity fails (it stops acting from the next step) and
+    ``work.guard_broke`` gets ``step``, the step of this call it failed in."""
+    load = state.guard_load
+    peak = state.guard_peak
+    intact = state.guard_intact
+    capacity = model.guard_capacity
+    hit = work.guard_hit
+    push = work.guard_force
+    broke = work.guard_broke
+    load[:] = 0.0
+    for i in range(hit.shape[0]):
+        g = hit[i]
+        if g >= 0:
+            for a in range(3):
+                load[g, a] -= push[i, a]
+    for g in range(load.shape[0]):
+        mag = math.sqrt(load[g, 0] ** 2 + load[g, 1] ** 2 + load[g, 2] ** 2)
+        peak[g] = max(peak[g], mag)
+        if intact[g] and mag > capacity[g]:
+            intact[g] = False
+            broke[g] = step
+
+
 @njit(**JIT_INLINE)
 def rebuild_limit2(skin):
     """finish_pass's threshold [m^2]: rebuild once a displacement (less the
@@ -176,11 +229,14 @@ def advance(n_steps, model, params, laws, state, work):
     """
     limit2 = rebuild_limit2(params.skin)
     rebuilds = 0
+    has_guards = model.guard_capacity.shape[0] > 0
     for s in range(n_steps):
         pair_pass(model, params, laws, state, work)
         bad, moved, lo0, lo1, lo2, hi0, hi1, hi2 = finish_pass(
             model, params, laws, state, work, limit2
         )
+        if has_guards:
+            guard_loads(model, state, work, s + 1)
         if bad > 0:
             return Advanced(s + 1, STATUS_NONFINITE, rebuilds, state.nl_ptr,
                             state.nl_j, state.nl_hist)  # fmt: skip

@@ -1,6 +1,7 @@
-"""Per-particle contacts with the roof faces and the ground (DESIGN §4, §5):
-pick the face, call the law (physics.roof, physics.ground), keep the springs.
-Called by pass 2 for its own particle only, with arrays by keyword."""
+"""Per-particle contacts with the roof faces, the snow guards and the ground
+(DESIGN §4, §5, §11): pick the face or plate, call the law (physics.roof,
+physics.guards, physics.ground), keep the springs. Called by pass 2 for its
+own particle only, with arrays by keyword."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from numba import njit
 
 from snowslide._jitcache import JIT_INLINE
 from snowslide.physics.ground import ground_force
+from snowslide.physics.guards import guard_force
 from snowslide.physics.roof import (
     ADHERED,
     DRY,
@@ -80,6 +82,46 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
     elif state != WET and res.resting:
         roof_stuck[i] = 1
     return Contact(add(f, res.force), res.drag, touch.point.normal)
+
+
+@njit(**JIT_INLINE)
+def nearest_plate(p, r, origin, up, across, normal, length, width, plate_guard,
+                  guard_intact):  # fmt: skip
+    """:data:`Touch` of the nearest plate of a holding guard within r of the
+    centre p, or plate -1 (a failed guard's plates no longer act)."""
+    best = -1
+    best_pt = FacePoint(r, (0.0, 0.0, 0.0), False)
+    for q in range(origin.shape[0]):
+        if not guard_intact[plate_guard[q]]:
+            continue
+        pt = nearest_on_face(
+            p, row(origin, q), row(up, q), row(across, q), row(normal, q),
+            length[q], width[q],
+        )  # fmt: skip
+        if pt.distance < best_pt.distance:
+            best, best_pt = q, pt
+    return Touch(best, best_pt)
+
+
+@njit(**JIT_INLINE)
+def guard_contact(i, f, x, v, radius, mass, origin, up, across, normal, length,
+                  width, plate_guard, guard_intact, k, zeta, guard_force_out,
+                  guard_hit):  # fmt: skip
+    """f plus the push (physics.guards) of the nearest plate of a holding
+    guard on particle i. A particle meets one plate at a time, as it meets
+    one roof face (two guards closer than a particle is wide: the nearer
+    one pushes it). The push goes to ``guard_force_out[i]`` and its guard
+    to ``guard_hit[i]`` (-1: none), which the step sums per guard."""
+    touch = nearest_plate(row(x, i), radius[i], origin, up, across, normal, length,
+                          width, plate_guard, guard_intact)  # fmt: skip
+    if touch.face < 0:
+        guard_hit[i] = -1
+        set_row(guard_force_out, i, (0.0, 0.0, 0.0))
+        return f
+    push = guard_force(touch.point, row(v, i), radius[i], mass[i], k, zeta)
+    guard_hit[i] = plate_guard[touch.face]
+    set_row(guard_force_out, i, push)
+    return add(f, push)
 
 
 @njit(**JIT_INLINE)

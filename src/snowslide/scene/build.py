@@ -10,11 +10,13 @@ from numpy.typing import NDArray
 
 from snowslide.config import Scenario
 from snowslide.geometry import RoofGeometry
+from snowslide.guardset import GuardSet
 from snowslide.model import BondParameters, BondTopology, Model, RoofSurfaces
 from snowslide.physics.contact import ContactLaw, restitution_damping_ratio
 from snowslide.physics.ground import GroundLaw
 from snowslide.physics.roof import RoofLaw
 from snowslide.scene.bonds import build_bonds
+from snowslide.scene.guards import build_guards
 from snowslide.scene.roof import build_roof
 from snowslide.scene.snowpack import (
     density_field,
@@ -64,10 +66,12 @@ def build_model(
     bonds: BondTopology,
     roof: RoofGeometry,
     lattice: str | None = None,
+    guards: GuardSet | None = None,
 ) -> Model:
     """The Model of particles with these radii [m] and masses [kg] (resolved
     scenario: friction and roof size filled in); ``lattice``: S1's lattice,
-    whose calibration the bond strengths get."""
+    whose calibration the bond strengths get; ``guards``: the snow guards
+    (None: none)."""
     sc = scenario
     c, r, g = sc.contact, sc.roof, sc.ground
     return Model(
@@ -105,6 +109,7 @@ def build_model(
             float(r.freeze_strength),
             float(r.glide_viscosity),
         ),  # fmt: skip
+        guards=guards,
     )
 
 
@@ -122,6 +127,7 @@ def build_scene(scenario: Scenario) -> Scene:
     mass = density * particle_volume(pack)
     frame = np.stack([roof.across[0], roof.up[0], roof.normal[0]])
     bonds = build_bonds(scenario.bonds, x, radius, rng, pack.lattice, frame)
-    model = build_model(scenario, radius, mass, bonds, roof, pack.lattice)
-    state = State.at_rest(x, density, moisture, bonds.rest_length)
+    guards = build_guards(scenario.guards, roof)
+    model = build_model(scenario, radius, mass, bonds, roof, pack.lattice, guards)
+    state = State.at_rest(x, density, moisture, bonds.rest_length, n_guards=guards.n)
     return Scene(scenario=scenario, model=model, state=state)

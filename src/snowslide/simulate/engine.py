@@ -34,13 +34,16 @@ class Engine:
         state: State,
         dt: float,
         constants: LawConstants | None = None,
+        guards_hold: bool = False,
     ) -> None:
         """``constants``: law constants to use instead of evaluating them from
-        the state (a lab holds its grips' bonds unbreakable this way)."""
+        the state (a lab holds its grips' bonds unbreakable this way);
+        ``guards_hold``: no snow guard fails (the quiet start)."""
         self.model, self.state, self.dt = model, state, float(dt)
-        self._kmodel = kc.kernel_model(model)
+        self._kmodel = kc.kernel_model(model, guards_hold=guards_hold)
         self._kparams = kc.kernel_params(model, self.dt)
-        self.work = kc.work_arrays(model.n, model.bonds.n)  # scratch, by name
+        # scratch, by name
+        self.work = kc.work_arrays(model.n, model.bonds.n, model.guards.n)
         self._kwork = kc.kernel_work(self.work)
         if constants is None:
             self.refresh_constants()
@@ -71,8 +74,10 @@ class Engine:
         self._klaws = kc.kernel_laws(self.constants)
 
     def advance(self, n_steps: int) -> int:
-        """Run ``n_steps`` steps in compiled code; returns the kernel status."""
+        """Run ``n_steps`` steps in compiled code; returns the kernel status.
+        A guard that failed in them gets its time in ``state.guard_failed_t``."""
         st = self.state
+        t0 = self.t
         res = advance(
             n_steps,
             self._kmodel,
@@ -84,6 +89,11 @@ class Engine:
         st.nl_ptr, st.nl_j, st.nl_hist = res.nl_ptr, res.nl_j, res.nl_hist
         st.step += res.steps
         st.rebuilds += res.rebuilds
+        broke = self.work["guard_broke"]
+        if broke.size and broke.max() >= 0:
+            failed = broke >= 0
+            st.guard_failed_t[failed] = t0 + broke[failed] * self.dt
+            broke[:] = -1
         return int(res.status)
 
     def set_time(self, t: float) -> None:
@@ -122,4 +132,23 @@ class Engine:
             "fragment": labels,
             "on_roof": m.roof.covers(st.x),
             "intact": st.intact.copy(),
+            **self.guard_arrays(),
+        }
+
+    def guard_arrays(self) -> dict[str, np.ndarray]:
+        """The guards' state for a frame (none without guards): the force of
+        the snow on each ``guard_force`` (G, 3) [N], its magnitude
+        ``guard_force_n``, its component down the slope ``guard_downslope_n``,
+        ``guard_peak_n`` so far, ``guard_intact`` and ``guard_failed_t`` [s]."""
+        g, st = self.model.guards, self.state
+        if g.n == 0:
+            return {}
+        load = st.guard_load.copy()
+        return {
+            "guard_force": load,
+            "guard_force_n": np.linalg.norm(load, axis=1),
+            "guard_downslope_n": np.einsum("gk,gk->g", load, g.downslope),
+            "guard_peak_n": st.guard_peak.copy(),
+            "guard_intact": st.guard_intact.copy(),
+            "guard_failed_t": st.guard_failed_t.copy(),
         }

@@ -20,6 +20,7 @@ from snowslide.constants import (
     SUMMARY_FILE,
 )
 from snowslide.errors import RunError
+from snowslide.io import guards as guard_files
 from snowslide.io.frames import write_atomic, write_json
 from snowslide.io.geometry import write_geometry
 from snowslide.model import Model
@@ -55,6 +56,7 @@ def clear_outputs(out: Path) -> None:
         out / CHECKPOINT_FILE,
         out / SUMMARY_FILE,
         out / RUN_LOG,
+        out / guard_files.GUARDS_CSV,
     ]:
         old.unlink(missing_ok=True)
 
@@ -65,9 +67,11 @@ def write_scenario(out: Path, scenario_toml: str) -> None:
 
 
 def write_model(out: Path, model: Model) -> None:
-    """What the frames refer to: the geometry and the bond list of ``intact``."""
+    """What the frames refer to: the geometry, the snow guards and the bond
+    list of ``intact``."""
     rigid = math.isinf(model.ground.yield_stress)
     write_geometry(out, model.roof, ground="rigid" if rigid else "snow")
+    guard_files.write_guards(out, model.guards)
     b = model.bonds
     write_atomic(
         out / BONDS_FILE,
@@ -90,7 +94,7 @@ def run_log(out: Path) -> logging.Logger:
 
 
 def new_summary(model: Model, dt: float, frames_planned: int) -> dict[str, Any]:
-    return {
+    summary = {
         "particles": model.n,
         "bonds_initial": model.bonds.n,
         "bonds_final": model.bonds.n,
@@ -106,6 +110,9 @@ def new_summary(model: Model, dt: float, frames_planned: int) -> dict[str, Any]:
         "frames_planned": frames_planned,
         "timeline": [],
     }
+    if model.guards.n:  # DESIGN §8 "guards" (io.guards)
+        summary["guards"] = guard_files.guard_entries(model.guards)
+    return summary
 
 
 def timeline_entry(frame: dict[str, np.ndarray], kinetic_energy: float) -> dict:
@@ -116,6 +123,7 @@ def timeline_entry(frame: dict[str, np.ndarray], kinetic_energy: float) -> dict:
         "fragments": int(frame["fragment"].max() + 1) if n else 0,
         "off_roof": float(1.0 - frame["on_roof"].mean()) if n else 0.0,
         "kinetic_energy": kinetic_energy,
+        **guard_files.timeline_fields(frame),
     }
 
 
@@ -150,6 +158,7 @@ def finish_summary(
     )
     summary["wall_time"] = time.perf_counter() - wall0
     try:
+        guard_files.finish_guards(summary, frame, out)
         write_json(out / SUMMARY_FILE, summary)
     except OSError as exc:
         raise RunError(f"cannot write {out / SUMMARY_FILE}: {exc}") from None

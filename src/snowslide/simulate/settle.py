@@ -10,7 +10,10 @@ equilibrium: the same laws, every bond held unbreakable, and kinetic damping
 peak) until the snow is still. The bonds' shear springs, the roof's stick
 springs and the positions keep the loads they settled to; the clock starts at
 zero afterwards. A bond whose settled load exceeds its strength then breaks in
-the first step of the run: that snow could not have lain there.
+the first step of the run: that snow could not have lain there. So with
+snow guards: they hold while the pack settles against them, keep the load
+they settled to (their peak starts from it), and one loaded past its
+capacity fails in the first step of the run.
 
 Settling stops when the kinetic energy at a peak falls below ``STILL`` M g r,
 or after ``MAX_SETTLE`` of settling time (a cubic lattice has slow shear
@@ -67,7 +70,7 @@ def settle(model: Model, state: State, dt: float) -> Settled:
 
     start = {k: a.copy() for k, a in state.arrays().items()}
     laws = law_constants(model, state.density, state.moisture)
-    engine = Engine(model, state, dt, constants=unbreakable(laws))
+    engine = Engine(model, state, dt, constants=unbreakable(laws), guards_hold=True)
     m, inertia = model.mass, model.inertia
     scale = STILL * float(m.sum()) * model.gravity * float(model.radius.max())
     x0 = state.x.copy()
@@ -102,6 +105,7 @@ def settle(model: Model, state: State, dt: float) -> Settled:
         state.restore(start)
     state.v[:] = 0.0
     state.omega[:] = 0.0
+    state.guard_peak[:] = np.linalg.norm(state.guard_load, axis=1)
     state.step, state.rebuilds = 0, 0
     state.time_base, state.step_base = 0.0, 0
     return Settled(steps, peaks, still, slid, moved, float(residual))

@@ -1,0 +1,115 @@
+"""Snow-guard plates on the roof faces, and the guard law (DESIGN §11)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from snowslide.config import Scenario, ScenarioError
+from snowslide.geometry import RoofGeometry, planar_roof
+from snowslide.guardset import GuardSet
+from snowslide.io.guards import load_guards, write_guards
+from snowslide.physics.guards import guard_force
+from snowslide.physics.roof import nearest_on_face
+from snowslide.scene.guards import build_guards
+
+
+def _guards(shape: str = "shed", *tables: dict) -> tuple[GuardSet, RoofGeometry]:
+    s = Scenario.from_dict(
+        {"roof": {"shape": shape, "length": 2.0, "width": 3.0},
+         "guards": list(tables)}
+    ).resolved()  # fmt: skip
+    roof = planar_roof(shape, 40.0, 2.0, 3.0, 3.0)
+    return build_guards(s.guards, roof), roof
+
+
+def test_no_guards_make_an_empty_set() -> None:
+    g, _ = _guards()
+    assert g.n == 0 and g.n_plates == 0
+    assert g.plate_origin.shape == (0, 3)
+
+
+def test_rail_stands_on_the_face_across_its_width() -> None:
+    g, roof = _guards("shed", {"kind": "rail", "slope_distance": 0.7})
+    assert (g.n, g.n_plates) == (1, 1)
+    local = roof.local(0, g.plate_corners(0))  # (across, up-slope, height)
+    np.testing.assert_allclose(local[:, 0], [0.0, 3.0, 3.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(local[:, 1], 0.7, atol=1e-12)  # one slope line
+    np.testing.assert_allclose(local[:, 2], [0.0, 0.0, 0.15, 0.15], atol=1e-12)
+    # its normal points up the slope; its height along the face's normal
+    np.testing.assert_allclose(g.plate_normal[0], roof.up[0])
+    np.testing.assert_allclose(g.plate_up[0], roof.normal[0])
+    np.testing.assert_allclose(g.downslope[0], -roof.up[0])
+
+
+def test_pads_are_spaced_and_centred_along_the_eave() -> None:
+    g, roof = _guards("shed", {"kind": "pad", "slope_distance": 0.4})
+    # 3 m wide: pads of 0.15 m every 0.5 m -> floor((3 - 0.15) / 0.5) + 1 = 6
+    assert (g.n, g.n_plates) == (1, 6)
+    starts = roof.local(0, g.plate_origin)[:, 0]
+    centres = starts + 0.5 * g.plate_width
+    np.testing.assert_allclose(np.diff(centres), 0.5)
+    assert centres.mean() == pytest.approx(1.5)  # centred on the face
+    np.testing.assert_allclose(g.plate_width, 0.15)
+    np.testing.assert_allclose(g.plate_length, 0.08)  # the pad's default height
+    assert np.all(g.plate_guard == 0)
+
+
+def test_a_gable_entry_makes_one_guard_per_face() -> None:
+    g, roof = _guards("gable", {"kind": "fence", "slope_distance": 0.5},
+                      {"slope_distance": 1.0, "surface": "face1"})  # fmt: skip
+    assert list(g.face) == [0, 1, 1] and list(g.entry) == [0, 0, 1]
+    assert list(g.kind) == ["fence", "fence", "rail"]
+    for p in range(g.n_plates):
+        f = g.face[g.plate_guard[p]]
+        loc = roof.local(f, g.plate_corners(p))
+        np.testing.assert_allclose(loc[:, 1], g.slope_distance[g.plate_guard[p]])
+        assert loc[:, 2].min() == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(g.height, [0.4, 0.4, 0.15])
+
+
+def test_unknown_surface_of_a_roof_is_a_one_line_error() -> None:
+    s = Scenario.from_dict({"guards": [{"surface": "face0"}]}).resolved()
+    roof = planar_roof("shed", 40.0, 2.0, 3.0, 3.0)
+    bad = s.guards[0].model_copy(update={"surface": "north"})
+    with pytest.raises(ScenarioError, match=r"guards\[0\]\.surface = 'north'"):
+        build_guards((bad,), roof)
+    far = s.guards[0].model_copy(update={"slope_distance": 2.5})
+    with pytest.raises(ScenarioError, match=r"guards\[0\]\.slope_distance = 2\.5"):
+        build_guards((far,), roof)
+
+
+def test_guards_file_round_trips(tmp_path) -> None:
+    g, _ = _guards("gable", {"kind": "pad", "slope_distance": 0.5,
+                             "capacity_n": 300.0})  # fmt: skip
+    write_guards(tmp_path, g)
+    back = load_guards(tmp_path)
+    for name, value in g.arrays().items():
+        np.testing.assert_array_equal(getattr(back, name), value)
+    write_guards(tmp_path, GuardSet.empty())  # a run without guards: no file
+    assert load_guards(tmp_path).n == 0
+
+
+@pytest.mark.parametrize("law", [guard_force, guard_force.py_func])
+def test_guard_pushes_along_its_normal_and_never_pulls(law) -> None:
+    g, roof = _guards("shed", {"kind": "rail", "slope_distance": 0.7})
+    r, m, k, zeta = 0.04, 0.1, 2.0e4, 0.7
+    plate = (tuple(g.plate_origin[0]), tuple(g.plate_up[0]),
+             tuple(g.plate_across[0]), tuple(g.plate_normal[0]),
+             g.plate_length[0], g.plate_width[0])  # fmt: skip
+    # a centre 3 cm up the slope of the rail, 5 cm above the roof, at rest
+    p = tuple(roof.world(0, np.array([[1.0, 0.7 + 0.03, 0.05]]))[0])
+    pt = nearest_on_face(p, *plate)
+    assert pt.inside and pt.distance == pytest.approx(0.03)
+    f = np.array(law(pt, (0.0, 0.0, 0.0), r, m, k, zeta))
+    np.testing.assert_allclose(f, k * (r - 0.03) * roof.up[0], rtol=1e-12)
+    # moving away fast: the dashpot would pull; the contact never does
+    away = tuple(10.0 * roof.up[0])  # eta v = 626 N > k overlap = 200 N
+    assert np.all(np.array(law(pt, away, r, m, k, zeta)) == 0.0)
+    # over the rail's top edge, out of reach: no force
+    q = tuple(roof.world(0, np.array([[1.0, 0.7, 0.15 + 0.05]]))[0])
+    assert law(nearest_on_face(q, *plate), (0.0, 0.0, 0.0), r, m, k, zeta) == (
+        0.0, 0.0, 0.0)  # fmt: skip
+    assert math.isfinite(pt.distance)
