@@ -113,3 +113,23 @@ def test_guard_pushes_along_its_normal_and_never_pulls(law) -> None:
     assert law(nearest_on_face(q, *plate), (0.0, 0.0, 0.0), r, m, k, zeta) == (
         0.0, 0.0, 0.0)  # fmt: skip
     assert math.isfinite(pt.distance)
+
+
+def test_render_draws_one_thin_box_per_plate_on_the_roof() -> None:
+    from snowslide.render.povray import GUARD_THICKNESS, guards_text
+
+    assert guards_text(GuardSet.empty()) == ""
+    g, roof = _guards("shed", {"kind": "pad", "slope_distance": 0.4})
+    text = guards_text(g)
+    assert text.count("box {") == g.n_plates == 6
+    assert text.count("texture { GuardMetal }") == 6
+    # the first box's matrix maps its local corners onto the plate's corners
+    first = text.split("box {")[1]
+    m = np.array([float(v) for v in first.split("matrix <")[1].split(">")[0]
+                  .split(",")]).reshape(4, 3)  # fmt: skip
+    lo, hi = (0.0, -GUARD_THICKNESS, 0.0), (g.plate_width[0], 0.0, g.plate_length[0])
+    for local, corner in ((lo, 0), ((hi[0], 0.0, hi[2]), 2)):
+        world = m[3] + local[0] * m[0] + local[1] * m[1] + local[2] * m[2]
+        if corner == 0:  # the base corner, a plate's thickness down the slope
+            world = world + GUARD_THICKNESS * roof.up[0]
+        np.testing.assert_allclose(world, g.plate_corners(0)[corner], atol=1e-5)

@@ -22,6 +22,7 @@ import numpy as np
 from snowslide.geometry import RoofGeometry
 from snowslide.io.frames import load_frame
 from snowslide.io.geometry import load_geometry, load_ground_kind
+from snowslide.io.guards import load_guards
 from snowslide.io.runfolder import RunFolderError, check_run_dir, frame_interval
 from snowslide.render import select
 from snowslide.render.camera import Camera, default_camera
@@ -184,7 +185,8 @@ def render_run(
     out = run.path / RENDER_DIR
     out.mkdir(exist_ok=True)
     camera = default_camera(run.roof, aspect=width / height)
-    povray.write_scene(out, run.roof, camera, width / height, run.ground)
+    povray.write_scene(out, run.roof, camera, width / height, run.ground,
+                       guards=load_guards(run.path))  # fmt: skip
     # a coarse mesh for previews: one voxel a particle radius
     preview_voxel = (
         float(np.median(load_frame(frames[0])["radius"])) if preview else None

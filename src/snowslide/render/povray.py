@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from snowslide.geometry import RoofGeometry
+from snowslide.guardset import GuardSet
 from snowslide.io.frames import write_atomic
 from snowslide.render.camera import Camera, house_box
 from snowslide.render.colour import ColourScale, texture_list_text
@@ -233,11 +234,38 @@ def frame_text(
     return f'#include "{SCENE_INC}"\n' + mesh2_text(mesh, vertex_colour=vertex_colour)
 
 
+GUARD_THICKNESS = 0.008  # [m] a guard plate drawn as a box this thick
+
+
+def guards_text(guards: GuardSet) -> str:
+    """The snow guards' plates as thin galvanised-steel boxes standing on the
+    roof, each behind (down the slope of) the face the snow pushes; empty
+    without guards. Drawn in every frame, failed ones too (the geometry is
+    the run's, io.guards; when one failed is in summary.json)."""
+    if guards.n_plates == 0:
+        return ""
+    out = [
+        "#declare GuardMetal = texture {\n  pigment { rgb <0.62, 0.64, 0.66> }\n"
+        "  finish { ambient 0 diffuse 0.55 specular 0.5 roughness 0.02 "
+        "metallic 0.8 reflection 0.08 }\n}\n"
+    ]
+    for p in range(guards.n_plates):
+        a, n, u = guards.plate_across[p], guards.plate_normal[p], guards.plate_up[p]
+        m = ", ".join(f"{v:.6g}" for v in (*a, *n, *u, *guards.plate_origin[p]))
+        w, h = guards.plate_width[p], guards.plate_length[p]
+        out.append(
+            f"box {{ <0, {-GUARD_THICKNESS:.6g}, 0>, <{w:.6g}, 0, {h:.6g}> "
+            f"texture {{ GuardMetal }} matrix <{m}> }}\n"
+        )
+    return "".join(out)
+
+
 def write_scene(
     render_dir: Path, roof: RoofGeometry, camera: Camera, aspect: float,
-    ground: str = "snow",
+    ground: str = "snow", guards: GuardSet | None = None,
 ):  # fmt: skip
     text = scene_text(roof, camera, aspect, ground)
+    text += guards_text(guards) if guards is not None else ""
     write_atomic(render_dir / SCENE_INC, lambda fh: fh.write(text), binary=False)
 
 
