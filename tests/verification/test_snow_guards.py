@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -76,6 +77,19 @@ def test_rail_carries_the_whole_downslope_weight_on_a_frictionless_roof(tmp_path
     assert float(rows[0]["force_n"]) == 0.0  # released 5 mm above it
     last = summary["timeline"][-1]
     assert float(rows[-1]["force_n"]) == last["guard_force_n"][0]
+
+
+@pytest.mark.parametrize("kind", ["pad", "fence"])
+def test_pads_and_fences_carry_it_too(tmp_path, kind: str):
+    """Quiet start against the guard (frictionless roof): two 15 cm pads
+    under the 0.6 m wide block hold it by its bonds, a 40 cm fence as a rail."""
+    summary = ss.run(block(0.0, settle_first=True, kind=kind), out=tmp_path / "r")
+    (g,) = summary["guards"]
+    frame0 = ss.io.load_frame(tmp_path / "r" / "frames" / "frame_00000.npz")
+    assert g["kind"] == kind
+    assert g["rest_force_n"] == pytest.approx(downslope_weight(frame0["mass"]),
+                                              rel=REL)  # fmt: skip
+    assert summary["fraction_off_roof"] == 0.0
 
 
 def test_rail_carries_the_weight_less_the_roofs_friction():
@@ -156,3 +170,24 @@ def test_guards_nothing_touches_change_nothing_bit_for_bit():
         np.testing.assert_array_equal(far[name], ref[name], err_msg=name)
     assert np.all(far["guard_load"] == 0.0) and far["guard_intact"].all()
     assert ref["guard_load"].shape == (0, 3)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="one core")
+def test_guard_loads_are_the_same_for_any_thread_count():
+    """Each particle writes its own push; the sum per guard is serial, in
+    particle order: one thread and two give the same bits (strike included)."""
+    before = numba.get_num_threads()
+    states = []
+    try:
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            scene = build_scene(block(0.0, settle_first=False).resolved())
+            engine = Engine(scene.model, scene.state, auto_dt(scene, 0.9))
+            engine.advance(600)  # past the strike (~0.04 s = 180 steps)
+            states.append(engine.state)
+    finally:
+        numba.set_num_threads(before)
+    one, two = states
+    assert one.guard_peak[0] > 0.0
+    for name in ("guard_load", "guard_peak", "x", "v"):
+        np.testing.assert_array_equal(getattr(two, name), getattr(one, name))
