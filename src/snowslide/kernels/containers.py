@@ -44,7 +44,7 @@ MODEL_FIELDS = (
     "roof_origin roof_up roof_across roof_normal roof_length roof_width "
     "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_glide "
     "guard_origin guard_up guard_across guard_normal guard_length guard_width "
-    "plate_guard guard_capacity"
+    "plate_guard guard_plate_ptr guard_capacity"
 ).split()
 PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
@@ -107,6 +107,8 @@ def kernel_model(model, guards_hold: bool = False) -> KModel:
             for k in ("origin", "up", "across", "normal", "length", "width")
         },  # fmt: skip
         "plate_guard": g.plate_guard,
+        # guard k's plates are plate_ptr[k]:plate_ptr[k + 1] (built in guard order)
+        "guard_plate_ptr": np.searchsorted(g.plate_guard, np.arange(g.n + 1)),
         "guard_capacity": np.full(g.n, np.inf) if guards_hold else g.capacity,
     }
     return KModel(*(values[f] for f in MODEL_FIELDS))

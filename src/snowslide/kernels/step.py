@@ -115,6 +115,7 @@ def finish_pass(model, params, laws, state, work, limit2):
     g_length = model.guard_length
     g_width = model.guard_width
     plate_guard = model.plate_guard
+    plate_ptr = model.guard_plate_ptr
     guard_intact = state.guard_intact
     guard_force = work.guard_force
     guard_hit = work.guard_hit
@@ -163,7 +164,8 @@ def finish_pass(model, params, laws, state, work, limit2):
                 f = guard_contact(
                     i, f, x=x, v=v, radius=radius, mass=mass, origin=g_origin,
                     up=g_up, across=g_across, normal=g_normal, length=g_length,
-                    width=g_width, plate_guard=plate_guard, guard_intact=guard_intact,
+                    width=g_width, plate_guard=plate_guard, plate_ptr=plate_ptr,
+                    guard_intact=guard_intact,
                     k=roof_k, zeta=roof_zeta, guard_force_out=guard_force,
                     guard_hit=guard_hit,
                 )  # fmt: skip

@@ -85,35 +85,43 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
 
 
 @njit(**JIT_INLINE)
-def nearest_plate(p, r, origin, up, across, normal, length, width, plate_guard,
+def nearest_plate(p, r, origin, up, across, normal, length, width, plate_ptr,
                   guard_intact):  # fmt: skip
     """:data:`Touch` of the nearest plate of a holding guard within r of the
-    centre p, or plate -1 (a failed guard's plates no longer act)."""
+    centre p, or plate -1 (a failed guard's plates no longer act). A guard's
+    plates share one plane: a centre further than r from it skips them all."""
     best = -1
     best_pt = FacePoint(r, (0.0, 0.0, 0.0), False)
-    for q in range(origin.shape[0]):
-        if not guard_intact[plate_guard[q]]:
+    for k in range(guard_intact.shape[0]):
+        first = plate_ptr[k]
+        if not guard_intact[k] or first == plate_ptr[k + 1]:
             continue
-        pt = nearest_on_face(
-            p, row(origin, q), row(up, q), row(across, q), row(normal, q),
-            length[q], width[q],
-        )  # fmt: skip
-        if pt.distance < best_pt.distance:
-            best, best_pt = q, pt
+        h = ((p[0] - origin[first, 0]) * normal[first, 0]
+             + (p[1] - origin[first, 1]) * normal[first, 1]
+             + (p[2] - origin[first, 2]) * normal[first, 2])  # fmt: skip
+        if abs(h) >= r:
+            continue
+        for q in range(first, plate_ptr[k + 1]):
+            pt = nearest_on_face(
+                p, row(origin, q), row(up, q), row(across, q), row(normal, q),
+                length[q], width[q],
+            )  # fmt: skip
+            if pt.distance < best_pt.distance:
+                best, best_pt = q, pt
     return Touch(best, best_pt)
 
 
 @njit(**JIT_INLINE)
 def guard_contact(i, f, x, v, radius, mass, origin, up, across, normal, length,
-                  width, plate_guard, guard_intact, k, zeta, guard_force_out,
-                  guard_hit):  # fmt: skip
+                  width, plate_guard, plate_ptr, guard_intact, k, zeta,
+                  guard_force_out, guard_hit):  # fmt: skip
     """f plus the push (physics.guards) of the nearest plate of a holding
     guard on particle i. A particle meets one plate at a time, as it meets
     one roof face (two guards closer than a particle is wide: the nearer
     one pushes it). The push goes to ``guard_force_out[i]`` and its guard
     to ``guard_hit[i]`` (-1: none), which the step sums per guard."""
     touch = nearest_plate(row(x, i), radius[i], origin, up, across, normal, length,
-                          width, plate_guard, guard_intact)  # fmt: skip
+                          width, plate_ptr, guard_intact)  # fmt: skip
     if touch.face < 0:
         guard_hit[i] = -1
         set_row(guard_force_out, i, (0.0, 0.0, 0.0))
