@@ -98,6 +98,8 @@ def print_info(run_dir: Path) -> int:
             table.add_row("timeline", line)
         for name, line in thaw_lines(summary):
             table.add_row(name, line)
+        for line in guard_lines(summary):
+            table.add_row("guard", line)
     console.print(table)
     return 0
 
@@ -133,6 +135,22 @@ def thaw_lines(summary: dict) -> list[tuple[str, str]]:
         ))  # fmt: skip
     if len(rel) > 12:
         out.append(("  release", f"... {len(rel) - 12} more (summary.json)"))
+    return out
+
+
+def guard_lines(summary: dict) -> list[str]:
+    """One line per snow guard: where, its loads, whether it failed."""
+    out = []
+    for g in summary.get("guards", []):
+        cap = "no limit" if g["capacity_n"] is None else f"{g['capacity_n']:.0f} N"
+        fate = (
+            f"FAILED at t = {g['failed_t']:.3f} s" if g["failed"] else "held"
+        )  # fmt: skip
+        out.append(
+            f"{g['guard']}: {g['kind']} on face {g['face']} at "
+            f"{g['slope_distance_m']:.2f} m, peak {g['peak_force_n']:.1f} N, at rest "
+            f"{g['rest_force_n']:.1f} N, capacity {cap}: {fate}"
+        )
     return out
 
 

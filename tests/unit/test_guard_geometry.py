@@ -133,3 +133,17 @@ def test_render_draws_one_thin_box_per_plate_on_the_roof() -> None:
         if corner == 0:  # the base corner, a plate's thickness down the slope
             world = world + GUARD_THICKNESS * roof.up[0]
         np.testing.assert_allclose(world, g.plate_corners(0)[corner], atol=1e-5)
+
+
+def test_info_has_a_line_per_guard() -> None:
+    from snowslide.report import guard_lines
+
+    g = {"guard": 0, "kind": "rail", "face": 1, "slope_distance_m": 0.7,
+         "peak_force_n": 150.5, "rest_force_n": 0.0, "capacity_n": 150.0,
+         "failed": True, "failed_t": 0.0435}  # fmt: skip
+    (line,) = guard_lines({"guards": [g]})
+    assert line == ("0: rail on face 1 at 0.70 m, peak 150.5 N, at rest 0.0 N, "
+                    "capacity 150 N: FAILED at t = 0.043 s")  # fmt: skip
+    held = dict(g, capacity_n=None, failed=False, failed_t=None)
+    assert guard_lines({"guards": [held]})[0].endswith("capacity no limit: held")
+    assert guard_lines({}) == []
