@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from snowslide.constants import GRAVITY
 from snowslide.geometry import RoofGeometry
+from snowslide.guardset import GuardSet
 from snowslide.physics.contact import ContactLaw
 from snowslide.physics.ground import GroundLaw
 from snowslide.physics.roof import RoofLaw
@@ -203,6 +204,7 @@ class Model:
                       every triangle within ``triangle_cell / 2`` of a cell;
                       None for the built-in roofs
     triangle_cell   : [m] its cell edge (>= 2 x the largest radius)
+    guards          : :class:`GuardSet` the snow guards on the roof; default none
     """
 
     radius: NDArray[np.float64]
@@ -219,6 +221,7 @@ class Model:
     gravity: float = GRAVITY
     triangle_grid: Any = None
     triangle_cell: float = 1.0
+    guards: GuardSet | None = None
     inertia: NDArray[np.float64] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -228,6 +231,8 @@ class Model:
             surfaces = RoofSurfaces.uniform(self.roof.n_faces, r.mu_s, r.mu_k, r.mu_k,
                                             0.0, 0.0)  # fmt: skip
             object.__setattr__(self, "surfaces", surfaces)
+        if self.guards is None:
+            object.__setattr__(self, "guards", GuardSet.empty())
 
     @property
     def n(self) -> int:

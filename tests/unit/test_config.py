@@ -54,8 +54,10 @@ def test_default_density_range_is_fastened_snow() -> None:
 
 
 def test_scenario_has_the_designs_sections() -> None:
-    assert tuple(Scenario.model_fields) == SECTIONS + NAMED_TABLES
-    assert NAMED_TABLES == ("materials",)  # [materials.NAME] (DESIGN §8)
+    # [[guards]] is a list of tables, [materials.NAME] a table of named
+    # tables: neither is a section (no --set guards.key)
+    assert tuple(Scenario.model_fields) == (*SECTIONS, *NAMED_TABLES)
+    assert NAMED_TABLES == ("materials", "guards")
     assert SECTIONS == (
         "simulation",
         "roof",

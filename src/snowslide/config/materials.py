@@ -206,6 +206,9 @@ def resolve_material(name: str, table: Mapping | None = None) -> RoofMaterial:
         wet_share = base.mu_wet / base.mu_kinetic if base.mu_kinetic > 0 else 1.0
         values.setdefault("mu_wet", wet_share * values["mu_kinetic"])
         values["sliding_angle_deg"] = math.degrees(math.atan(mu_s))
+    if "mu_wet" not in values:  # meltwater never makes the roof grip more
+        mu_k = values.get("mu_kinetic", base.mu_kinetic)
+        values["mu_wet"] = min(values.get("mu_wet", base.mu_wet), mu_k)
     out = replace(
         base,
         **values,

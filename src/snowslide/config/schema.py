@@ -21,6 +21,7 @@ from pydantic import (
     Field,
     FiniteFloat,  # keys without an upper bound: inf would pass gt/ge
     ValidationError,
+    field_validator,
     model_validator,
 )
 
@@ -30,6 +31,7 @@ from snowslide.config.errors import (
     format_validation_error,
     unknown,
 )
+from snowslide.config.guards import Guard, check_guard_tables, check_on_planar_roof
 from snowslide.config.lattice import pack_extent
 from snowslide.config.materials import (
     FREEZE_STRENGTH,
@@ -44,8 +46,8 @@ SECTIONS = (
     "simulation", "roof", "snowpack", "bonds", "contact", "ground", "output",
     "weather", "thermal",
 )  # fmt: skip
-# tables of named tables, not key = value sections: [materials.NAME]
-NAMED_TABLES = ("materials",)
+# not key = value sections: [materials.NAME] tables, the [[guards]] list
+NAMED_TABLES = ("materials", "guards")
 ISOTHERMAL_MAX_DURATION = 3600.0  # [s] without weather: an hour of real time
 
 
@@ -361,6 +363,12 @@ class Scenario(_Section):
     thermal: Thermal = Thermal()
     # [materials.NAME]: values of a mesh surface's material (config.materials)
     materials: dict[str, dict[str, Any]] = {}
+    guards: tuple[Guard, ...] = ()  # [[guards]] (config.guards); not a section
+
+    @field_validator("guards", mode="before")
+    @classmethod
+    def _guard_list(cls, value: Any) -> Any:
+        return tuple(value) if isinstance(value, list) else value  # TOML arrays
 
     @model_validator(mode="after")
     def _duration(self) -> Scenario:
@@ -388,7 +396,9 @@ class Scenario(_Section):
         """Validate a nested mapping; raise :class:`ScenarioError` on bad input."""
         if not isinstance(data, dict):
             raise ScenarioError("scenario must be a table of sections")
-        check_known_keys(data, _section_models())
+        check_known_keys(data, _section_models(), lists=NAMED_TABLES)
+        if "guards" in data:
+            check_guard_tables(data["guards"])
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
@@ -484,11 +494,15 @@ class Scenario(_Section):
         data = self.model_dump()
         data["roof"].update(updates)
         data["ground"].update(ground)
+        for guard, table in zip(self.guards, data["guards"], strict=True):
+            table["height"] = guard.height_m  # "auto": the kind's default
         out = Scenario.from_dict(data)
         if mesh:
             return out
         length = out.roof.length
         assert length != "auto"
+        if out.roof.shape in ("shed", "gable"):
+            check_on_planar_roof(out.guards, out.roof.shape, length)
         if self.snowpack.eave_gap + along > length:
             raise ScenarioError(
                 f"snowpack.eave_gap = {self.snowpack.eave_gap!r}: the pack "
@@ -517,4 +531,5 @@ def _section_models() -> dict[str, type[BaseModel]]:
     return {
         name: field.annotation  # type: ignore[misc]
         for name, field in Scenario.model_fields.items()
+        if name in SECTIONS
     }

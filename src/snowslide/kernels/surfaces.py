@@ -1,6 +1,7 @@
-"""Per-particle contacts with the roof faces and the ground (DESIGN §4, §5, §11):
-pick the face, call the law (physics.roof, physics.ground), keep the springs.
-Called by pass 2 for its own particle only, with arrays by keyword.
+"""Per-particle contacts with the roof faces, the snow guards and the ground
+(DESIGN §4, §5, §11): pick the face or plate, call the law (physics.roof,
+physics.guards, physics.ground), keep the springs. Called by pass 2 for its
+own particle only, with arrays by keyword.
 
 A mesh roof (``tri`` not empty) is its flat surfaces (faces), each made of
 triangles: a particle's first surface is the one with the nearest point of a
@@ -21,6 +22,7 @@ from numba import njit
 
 from snowslide._jitcache import JIT_INLINE
 from snowslide.physics.ground import ground_force
+from snowslide.physics.guards import guard_force
 from snowslide.physics.roof import (
     ADHERED,
     DRY,
@@ -221,6 +223,54 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
     elif state != WET and res.resting:
         roof_stuck[i] = 1
     return Contact(add(f, res.force), res.drag, touch.point.normal)
+
+
+@njit(**JIT_INLINE)
+def nearest_plate(p, r, origin, up, across, normal, length, width, plate_ptr,
+                  guard_intact):  # fmt: skip
+    """:data:`Touch` of the nearest plate of a holding guard within r of the
+    centre p, or plate -1 (a failed guard's plates no longer act). A guard's
+    plates share one plane: a centre further than r from it skips them all."""
+    best = -1
+    best_pt = FacePoint(r, (0.0, 0.0, 0.0), False)
+    for k in range(guard_intact.shape[0]):
+        first = plate_ptr[k]
+        if not guard_intact[k] or first == plate_ptr[k + 1]:
+            continue
+        h = ((p[0] - origin[first, 0]) * normal[first, 0]
+             + (p[1] - origin[first, 1]) * normal[first, 1]
+             + (p[2] - origin[first, 2]) * normal[first, 2])  # fmt: skip
+        if abs(h) >= r:
+            continue
+        for q in range(first, plate_ptr[k + 1]):
+            pt = nearest_on_face(
+                p, row(origin, q), row(up, q), row(across, q), row(normal, q),
+                length[q], width[q],
+            )  # fmt: skip
+            if pt.distance < best_pt.distance:
+                best, best_pt = q, pt
+    return Touch(best, best_pt)
+
+
+@njit(**JIT_INLINE)
+def guard_contact(i, f, x, v, radius, mass, origin, up, across, normal, length,
+                  width, plate_guard, plate_ptr, guard_intact, k, zeta,
+                  guard_force_out, guard_hit):  # fmt: skip
+    """f plus the push (physics.guards) of the nearest plate of a holding
+    guard on particle i. A particle meets one plate at a time, as it meets
+    one roof face (two guards closer than a particle is wide: the nearer
+    one pushes it). The push goes to ``guard_force_out[i]`` and its guard
+    to ``guard_hit[i]`` (-1: none), which the step sums per guard."""
+    touch = nearest_plate(row(x, i), radius[i], origin, up, across, normal, length,
+                          width, plate_ptr, guard_intact)  # fmt: skip
+    if touch.face < 0:
+        guard_hit[i] = -1
+        set_row(guard_force_out, i, (0.0, 0.0, 0.0))
+        return f
+    push = guard_force(touch.point, row(v, i), radius[i], mass[i], k, zeta)
+    guard_hit[i] = plate_guard[touch.face]
+    set_row(guard_force_out, i, push)
+    return add(f, push)
 
 
 @njit(**JIT_INLINE)

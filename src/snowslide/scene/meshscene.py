@@ -22,6 +22,7 @@ from snowslide.config.lattice import lattice_steps
 from snowslide.config.materials import resolve_materials
 from snowslide.model import RoofSurfaces
 from snowslide.scene.bonds import build_bonds
+from snowslide.scene.guards import build_guards
 from snowslide.scene.mesh import lay_snow, load_roof_mesh
 from snowslide.scene.mesh.grid import triangle_grid
 from snowslide.scene.mesh.roof import TriangleRoof, roof_geometry
@@ -80,13 +81,17 @@ def build_mesh_scene(scenario: Scenario):
     )  # fmt: skip
     bonds = build_bonds(scenario.bonds, laid.x, radius, rng, pack.lattice, frames)
     cell = 2.0 * float(radius.max())
+    guards = build_guards(scenario.guards, geometry)
     model = build_model(
         scenario, radius, mass, bonds, geometry, pack.lattice,
         surfaces=RoofSurfaces.of_materials(per_face),
         triangle_grid=triangle_grid(roof, cell, reach=0.5 * cell),
         triangle_cell=cell,
+        guards=guards,
     )  # fmt: skip
-    state = State.at_rest(laid.x, density, moisture, bonds.rest_length)
+    state = State.at_rest(
+        laid.x, density, moisture, bonds.rest_length, n_guards=guards.n
+    )
     return Scene(scenario=scenario, model=model, state=state)
 
 
