@@ -130,3 +130,17 @@ def pad_plates(
          np.asarray(up), height, pw)
         for k in range(count)
     ]  # fmt: skip
+
+
+def plate_distance(guards: GuardSet, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(N,) distance [m] from each centre to the nearest guard plate (inf: no
+    plates), as physics.roof.nearest_on_face measures it for one plate."""
+    out = np.full(len(x), np.inf)
+    for p in range(len(guards.plate_length)):
+        rel = x - guards.plate_origin[p]
+        a = np.clip(rel @ guards.plate_across[p], 0.0, guards.plate_width[p])
+        s = np.clip(rel @ guards.plate_up[p], 0.0, guards.plate_length[p])
+        near = guards.plate_origin[p] + a[:, None] * guards.plate_across[p]
+        near = near + s[:, None] * guards.plate_up[p]
+        out = np.minimum(out, np.linalg.norm(x - near, axis=1))
+    return out

@@ -43,6 +43,9 @@ def test_example_house_runs_from_the_cli(name, cli, tmp_path):
     assert first["on_roof"].all()  # nothing laid past an eave or under a roof
     assert np.abs(last["v"]).max() < 0.05  # [m/s] at rest on the slow clock
     assert np.abs(last["x"] - first["x"]).max() < 0.02  # settled, not slid
+    if name == "standing_seam":  # its rail: one guard on each face, holding
+        guards = summary["guards"]
+        assert len(guards) == 2 and not any(g["failed"] for g in guards)
 
 
 def test_the_porch_roof_catches_snow_falling_on_it():

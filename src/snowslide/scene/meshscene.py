@@ -20,6 +20,7 @@ import numpy as np
 from snowslide.config import Scenario
 from snowslide.config.lattice import lattice_steps
 from snowslide.config.materials import resolve_materials
+from snowslide.guardset import plate_distance
 from snowslide.model import RoofSurfaces
 from snowslide.scene.bonds import build_bonds
 from snowslide.scene.guards import build_guards
@@ -54,6 +55,20 @@ def snow_depth(scenario: Scenario) -> float:
     return 2.0 * pack.radius + dz * (pack.nz - 1)
 
 
+def _subset(laid, keep):
+    """The laid snow at the centres ``keep`` (N,) bool."""
+    import dataclasses
+
+    if keep.all():
+        return laid
+    per_particle = {
+        f.name: getattr(laid, f.name)[keep]
+        for f in dataclasses.fields(laid)
+        if isinstance(getattr(laid, f.name), np.ndarray)
+    }
+    return dataclasses.replace(laid, **per_particle)
+
+
 def build_mesh_scene(scenario: Scenario):
     """:class:`~snowslide.scene.build.Scene` of a resolved mesh-roof scenario."""
     from snowslide.scene.build import Scene, build_model
@@ -70,6 +85,10 @@ def build_mesh_scene(scenario: Scenario):
         roof, snow_depth(scenario), pack.radius, pack.lattice, pack.jitter, rng,
         overhang=pack.overhang,
     )  # fmt: skip
+    guards = build_guards(scenario.guards, geometry)
+    # snow falls around a guard: no particle starts inside its plates
+    clear = plate_distance(guards, laid.x) >= laid.radius
+    laid = _subset(laid, clear)
     units = np.stack([laid.u_across, laid.u_slope, laid.u_depth], axis=1)
     density = density_of_units(np.clip(units, 0.0, 1.0), pack, rng)
     moisture = moisture_of_depth(laid.free_distance, pack, rng)
@@ -81,7 +100,6 @@ def build_mesh_scene(scenario: Scenario):
     )  # fmt: skip
     bonds = build_bonds(scenario.bonds, laid.x, radius, rng, pack.lattice, frames)
     cell = 2.0 * float(radius.max())
-    guards = build_guards(scenario.guards, geometry)
     model = build_model(
         scenario, radius, mass, bonds, geometry, pack.lattice,
         surfaces=RoofSurfaces.of_materials(per_face),
