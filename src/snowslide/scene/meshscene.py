@@ -69,6 +69,40 @@ def _subset(laid, keep):
     return dataclasses.replace(laid, **per_particle)
 
 
+def supported(laid, geometry, reach: float = 2.2) -> np.ndarray:
+    """(N,) bool: the particles that lie on the roof or on snow that does.
+
+    Laying removes centres near walls, seams and guards layer by layer, and
+    can leave one of a higher layer over a gap (in front of a dormer's wall,
+    say): it would start by falling. A particle is supported if it touches
+    its facet's plane (height < 1.5 r) or rests on a supported one, within
+    ``reach`` r and lower by more than r / 2 (a layer below is 1.63 r lower
+    in hcp, 2 r in cubic); kept ones are found from the bottom up.
+    """
+    from scipy.spatial import cKDTree
+
+    r = laid.radius
+    h = np.einsum(
+        "ij,ij->i", laid.x - geometry.origin[laid.facet], geometry.normal[laid.facet]
+    )
+    ok = h < 1.5 * r
+    pairs = cKDTree(laid.x).query_pairs(reach * r, output_type="ndarray")
+    if len(pairs) == 0:
+        return ok
+    a, b = pairs[:, 0], pairs[:, 1]
+    lower_a = h[a] < h[b] - 0.5 * r  # a can hold b
+    below = np.where(lower_a, a, b)
+    above = np.where(lower_a, b, a)
+    holds = np.abs(h[a] - h[b]) > 0.5 * r
+    below, above = below[holds], above[holds]
+    while True:
+        now = ok.copy()
+        now[above[ok[below]]] = True
+        if (now == ok).all():
+            return ok
+        ok = now
+
+
 def build_mesh_scene(scenario: Scenario):
     """:class:`~snowslide.scene.build.Scene` of a resolved mesh-roof scenario."""
     from snowslide.scene.build import Scene, build_model
@@ -89,6 +123,7 @@ def build_mesh_scene(scenario: Scenario):
     # snow falls around a guard: no particle starts inside its plates
     clear = plate_distance(guards, laid.x) >= laid.radius
     laid = _subset(laid, clear)
+    laid = _subset(laid, supported(laid, geometry))
     units = np.stack([laid.u_across, laid.u_slope, laid.u_depth], axis=1)
     density = density_of_units(np.clip(units, 0.0, 1.0), pack, rng)
     moisture = moisture_of_depth(laid.free_distance, pack, rng)
