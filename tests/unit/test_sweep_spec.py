@@ -196,3 +196,16 @@ def test_sweep_plot_draws_weather_panel_when_air_varies(tmp_path):
     assert wide[0] > 1.8 * narrow[0]  # two panels against one
     with pytest.raises(SweepError, match="--x 'roof.width': not a column"):
         sweep_plot(tmp_path, x="roof.width")
+
+
+def test_runs_that_use_no_mesh_keep_their_hash():
+    """A sweep's finished runs are found by hash: keys added later at values
+    that change nothing (mesh roofs, guards) must leave the hash as it was
+    (these two were computed at 35e250a, before mesh roofs and guards)."""
+    from snowslide.config import Scenario
+    from snowslide.sweep.spec import run_key
+
+    assert run_key(Scenario()) == "e41d0953c763f429"
+    assert run_key(Scenario.default()) == "4cf973615badf00b"
+    mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
+    assert run_key(mesh) != run_key(Scenario())

@@ -32,6 +32,12 @@ TOP_KEYS = ("base", "set", "grid", "table")
 # keys that do not change a run's frames (bitwise equal at any thread count;
 # checkpoints only allow resuming): left out of the run's hash
 HASH_IGNORED = ("simulation.threads", "simulation.checkpoint_every")
+# keys added with mesh roofs, at the values that leave a run as it was: a run
+# that does not use them keeps the key it had before them
+MESH_DEFAULTS = {
+    "roof.mesh": "", "roof.mesh_scale": 1.0, "roof.mesh_up": "z",
+    "snowpack.depth": "auto", "snowpack.overhang": 0.0,
+}  # fmt: skip
 
 
 class SweepError(ScenarioError):
@@ -67,6 +73,12 @@ def run_key(scenario: Scenario) -> str:
         data[section].pop(key, None)
     if not data["guards"]:  # a run without guards keeps the key it had before them
         del data["guards"]
+    if not data["materials"]:
+        del data["materials"]
+    for dotted, value in MESH_DEFAULTS.items():
+        section, key = dotted.split(".")
+        if data[section].get(key) == value:
+            del data[section][key]
     import tomli_w
 
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()[:16]
