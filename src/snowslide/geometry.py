@@ -35,6 +35,8 @@ class RoofGeometry:
 
     tri           : (T, 3, 3) float64 [m]  triangle corners
     tri_face      : (T,)      int64        the face (facet) of each triangle
+    tri_normal    : (T, 3)    float64 [-]  unit normal of each triangle's own
+                    plane, on its face's snow side
     face_is_roof  : (F,)      bool         holds snow (walls, gables: False)
     face_group    : (F,)      int64        surface of each face, into ``groups``
     groups        : (G,)      str          surface names (OBJ g/o, STL solid)
@@ -53,6 +55,7 @@ class RoofGeometry:
     tri_face: NDArray[np.int64] = field(
         default_factory=lambda: np.zeros(0, dtype=np.int64)
     )
+    tri_normal: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     face_is_roof: NDArray[np.bool_] | None = None
     face_group: NDArray[np.int64] | None = None
     groups: NDArray[np.str_] | None = None
@@ -87,6 +90,12 @@ class RoofGeometry:
     def roof_faces(self) -> NDArray[np.int64]:
         """Indices of the faces that hold snow."""
         return np.flatnonzero(self.face_is_roof)
+
+    def touches_roof(self, face: NDArray[np.integer]) -> NDArray[np.bool_]:
+        """(N,) bool of contact faces (State.roof_face, -1: none): on a face
+        that holds snow (a mesh's walls and gables do not)."""
+        face = np.asarray(face)
+        return (face >= 0) & self.face_is_roof[np.where(face >= 0, face, 0)]
 
     @property
     def eave_height(self) -> float:
@@ -165,11 +174,13 @@ class RoofGeometry:
     def _covers_mesh(self, x: NDArray[np.float64], chunk: int = 4096):
         inside = np.zeros(len(x), dtype=np.bool_)
         keep = self.face_is_roof[self.tri_face]
-        tri, face = self.tri[keep], self.tri_face[keep]
-        n = self.normal[face]  # (T, 3)
+        tri = self.tri[keep]
+        n = self._tri_normals()[keep]  # (T, 3), each on its face's snow side
         a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
-        # edge normals in each triangle's plane, pointing inward
-        e = [np.cross(n, b - a), np.cross(n, c - b), np.cross(n, a - c)]
+        # inward edge normals in each triangle's plane, whatever its winding
+        wind = np.sign(np.einsum("tk,tk->t", np.cross(b - a, c - a), n))[:, None]
+        e = [wind * np.cross(n, b - a), wind * np.cross(n, c - b),
+             wind * np.cross(n, a - c)]  # fmt: skip
         corners = (a, b, c)
         for lo in range(0, len(x), chunk):
             p = x[lo : lo + chunk, None, :]  # (M, 1, 3)
@@ -178,6 +189,17 @@ class RoofGeometry:
                 ok &= np.einsum("mtk,tk->mt", p - corners[k], e[k]) >= 0.0
             inside[lo : lo + chunk] = ok.any(axis=1)
         return inside
+
+    def _tri_normals(self) -> NDArray[np.float64]:
+        """(T, 3) unit normals of the triangles (their own planes), turned to
+        their faces' snow side; computed when a file lacks them."""
+        if len(self.tri_normal) == len(self.tri):
+            return self.tri_normal
+        t = self.tri
+        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+        n /= np.linalg.norm(n, axis=1)[:, None]
+        turn = np.sign(np.einsum("tk,tk->t", n, self.normal[self.tri_face]))
+        return n * np.where(turn == 0.0, 1.0, turn)[:, None]
 
     def arrays(self) -> dict[str, NDArray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}

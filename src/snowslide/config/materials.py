@@ -185,7 +185,7 @@ def resolve_material(name: str, table: Mapping | None = None) -> RoofMaterial:
             + ", ".join(VALUE_KEYS)
         )
     like = table.pop("like", name if name in ROOF_MATERIALS else None)
-    if like is not None and like not in ROOF_MATERIALS:
+    if like is not None and (not isinstance(like, str) or like not in ROOF_MATERIALS):
         raise ScenarioError(
             f"materials.{name}.like = {like!r}: allowed " + ", ".join(ROOF_MATERIALS)
         )

@@ -152,6 +152,9 @@ class Scenario(_Section):
             section, key = parts
             if section not in SECTIONS:
                 raise ScenarioError(unknown("section", section, SECTIONS))
+            if dotted in ("roof.mesh", "weather.file") and isinstance(value, str):
+                if value and not Path(value).is_absolute():  # from the shell:
+                    value = str(Path(value).resolve())  # relative to the cwd
             data[section][key] = value
         return Scenario.from_dict(data)
 
@@ -163,6 +166,12 @@ class Scenario(_Section):
         """Fill every ``"auto"`` that depends on other keys (roof size, friction)."""
         roof = self.roof
         mesh = roof.shape == "mesh"  # its size is the mesh's (scene.mesh)
+        if self.materials and not mesh:
+            raise ScenarioError(
+                f"[materials.{next(iter(self.materials))}]: materials name the "
+                f"surfaces of a mesh roof; roof.shape = {roof.shape!r} takes "
+                "roof.material and the roof.* friction keys"
+            )
         updates: dict[str, Any] = {}
         pack = self.snowpack
         along, across = pack_extent(

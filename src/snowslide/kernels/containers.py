@@ -42,7 +42,7 @@ def _container(name: str, fields: tuple[str, ...], doc: str):
 MODEL_FIELDS = (
     "radius mass inertia bond_ptr bond_j in_ptr in_bond "
     "roof_origin roof_up roof_across roof_normal roof_length roof_width "
-    "roof_tri roof_tri_face tgrid_lo tgrid_shape tgrid_ptr tgrid_tri "
+    "roof_tri roof_tri_face roof_tri_normal tgrid_lo tgrid_shape tgrid_ptr tgrid_tri "
     "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_glide surf_adhesion "
     "guard_origin guard_up guard_across guard_normal guard_length guard_width "
     "plate_guard guard_plate_ptr guard_capacity"

@@ -111,6 +111,7 @@ def finish_pass(model, params, laws, state, work, limit2):
     surf_adhesion = model.surf_adhesion
     tri = model.roof_tri
     tri_face = model.roof_tri_face
+    tri_normal = model.roof_tri_normal
     glo = model.tgrid_lo
     gshape = model.tgrid_shape
     gptr = model.tgrid_ptr
@@ -162,7 +163,8 @@ def finish_pass(model, params, laws, state, work, limit2):
             touch = roof_contact(
                 i, load.force, x=x, v=v, radius=radius, mass=mass, adhesion=adhesion,
                 origin=origin, up=up, across=across, normal=normal, length=length,
-                width=width, tri=tri, tri_face=tri_face, glo=glo, gshape=gshape,
+                width=width, tri=tri, tri_face=tri_face, tri_normal=tri_normal, glo=glo,
+                gshape=gshape,
                 gcell=gcell, gptr=gptr, gtri=gtri, law=roof_law, surf_mu_s=surf_mu_s,
                 surf_mu_k=surf_mu_k, surf_mu_wet=surf_mu_wet, surf_freeze=surf_freeze,
                 surf_glide=surf_glide, surf_adhesion=surf_adhesion, dt=dt,

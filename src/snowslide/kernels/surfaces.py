@@ -78,13 +78,14 @@ MeshTouch = namedtuple("MeshTouch", ["face", "point", "face2", "point2"])
 
 @njit(**JIT_INLINE)
 def grid_cell(p, lo, shape, cell):
-    """Linear index of the triangle-grid cell holding p, -1 outside the grid."""
+    """Linear index of the triangle-grid cell holding p, -1 outside the grid
+    (a non-finite p fails the range test before any float becomes an int)."""
     c = 0
     for a in range(3):
-        k = math.floor((p[a] - lo[a]) / cell)
-        if not (0.0 <= k < shape[a]):  # also False for a non-finite p
+        u = (p[a] - lo[a]) / cell
+        if not (0.0 <= u < shape[a]):
             return -1
-        c = c * shape[a] + int(k)
+        c = c * shape[a] + int(u)
     return c
 
 
@@ -98,15 +99,17 @@ def _closest(p, tri, t):
 
 
 @njit(**JIT_INLINE)
-def _off_plane(p, tri, t, normal, fc):
-    """|distance| [m] of p from the plane of triangle t (its surface's)."""
-    return abs((p[0] - tri[t, 0, 0]) * normal[fc, 0]
-               + (p[1] - tri[t, 0, 1]) * normal[fc, 1]
-               + (p[2] - tri[t, 0, 2]) * normal[fc, 2])  # fmt: skip
+def _off_plane(p, tri, t, tri_normal):
+    """|distance| [m] of p from the plane of triangle t: a lower bound on
+    its distance to the triangle."""
+    return abs((p[0] - tri[t, 0, 0]) * tri_normal[t, 0]
+               + (p[1] - tri[t, 0, 1]) * tri_normal[t, 1]
+               + (p[2] - tri[t, 0, 2]) * tri_normal[t, 2])  # fmt: skip
 
 
 @njit(**JIT_INLINE)
-def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gtri):
+def nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo, gshape, gcell,
+                       gptr, gtri):  # fmt: skip
     """:data:`MeshTouch` of the surfaces within r of the centre p (module
     docstring): the triangles listed in p's grid cell (CSR gptr / gtri), the
     nearest point of each (Ericson's Voronoi regions)."""
@@ -121,12 +124,13 @@ def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gt
     key1 = math.inf
     q1x = q1y = q1z = 0.0
     on_face = False
+    t1 = -1
     first_face = -1
     several = False  # surfaces within r: more than one
     for k in range(gptr[c], gptr[c + 1]):
         t = gtri[k]
-        if _off_plane(p, tri, t, normal, tri_face[t]) >= r:
-            continue  # a cheap bound: the triangle lies in that plane
+        if _off_plane(p, tri, t, tri_normal) >= r:
+            continue  # a cheap bound, before the nearest point
         tp = _closest(p, tri, t)
         if tp.d2 < r2:
             if first_face < 0:
@@ -141,12 +145,13 @@ def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gt
             q1y = tp.qy
             q1z = tp.qz
             on_face = tp.feature == FACE
+            t1 = t
     if best < 0:
         return MeshTouch(-1, none, -1, none)
     f1 = tri_face[best]
     n1 = row(normal, f1)
     q1 = (q1x, q1y, q1z)
-    point = facet_point(p, q1, on_face, n1)
+    point = facet_point(p, q1, on_face, row(tri_normal, t1))
     if not several:  # one surface within r (most contacts): no second
         return MeshTouch(f1, point, -1, none)
     side = 1.0 if dot(sub(p, q1), n1) >= 0.0 else -1.0
@@ -154,6 +159,7 @@ def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gt
     d2_2 = r2
     q2x = q2y = q2z = 0.0
     on_face2 = False
+    t2 = -1
     for k in range(gptr[c], gptr[c + 1]):
         t = gtri[k]
         if tri_face[t] == f1:
@@ -168,16 +174,18 @@ def nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell, gptr, gt
             q2y = tp.qy
             q2z = tp.qz
             on_face2 = tp.feature == FACE
+            t2 = t
     if second < 0:
         return MeshTouch(f1, point, -1, none)
     f2 = tri_face[second]
-    point2 = facet_point(p, (q2x, q2y, q2z), on_face2, row(normal, f2))
+    point2 = facet_point(p, (q2x, q2y, q2z), on_face2, row(tri_normal, t2))
     return MeshTouch(f1, point, f2, point2)
 
 
 @njit(**JIT_INLINE)
 def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
-                 length, width, tri, tri_face, glo, gshape, gcell, gptr, gtri, law,
+                 length, width, tri, tri_face, tri_normal, glo, gshape, gcell, gptr,
+                 gtri, law,
                  surf_mu_s, surf_mu_k, surf_mu_wet, surf_freeze, surf_glide,
                  surf_adhesion, dt, roof_spring, roof_stuck, roof_face,
                  roof_state):  # fmt: skip
@@ -192,8 +200,8 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
     r = radius[i]
     p = row(x, i)
     if tri.shape[0] > 0:
-        mesh = nearest_mesh_faces(p, r, tri, tri_face, normal, glo, gshape, gcell,
-                                  gptr, gtri)  # fmt: skip
+        mesh = nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo,
+                                  gshape, gcell, gptr, gtri)  # fmt: skip
         touch = Touch(mesh.face, mesh.point)
         if mesh.face2 >= 0:
             f = add(f, second_surface_force(mesh.point2, row(v, i), r, mass[i], law))

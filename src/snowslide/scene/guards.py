@@ -37,6 +37,29 @@ def guard_faces(n: int, guard: Guard, roof: RoofGeometry) -> list[int]:
     return faces
 
 
+def facet_span(roof: RoofGeometry, f: int, s: float) -> tuple[float, float]:
+    """(a0, a1) [m] along ``across`` from face f's origin that its surface
+    covers at slope distance s: (0, width) on a built-in face; on a mesh
+    facet the extent of its triangles along that level line, so a rail on a
+    hip or beside a dormer stops at the facet's edge."""
+    if not roof.is_mesh:
+        return 0.0, float(roof.width[f])
+    tri = roof.tri[roof.tri_face == f] - roof.origin[f]  # (T, 3, 3)
+    a = tri @ roof.across[f]  # (T, 3)
+    u = tri @ roof.up[f]
+    hits = []
+    for k, m in ((0, 1), (1, 2), (2, 0)):
+        du = u[:, m] - u[:, k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w = (s - u[:, k]) / du
+        ok = (du != 0.0) & (w >= 0.0) & (w <= 1.0)
+        hits.append((a[:, k] + w * (a[:, m] - a[:, k]))[ok])
+    got = np.concatenate(hits)
+    if len(got) == 0:
+        return 0.0, 0.0
+    return float(got.min()), float(got.max())
+
+
 def build_guards(guards: tuple[Guard, ...], roof: RoofGeometry) -> GuardSet:
     """The guards and plates of resolved ``[[guards]]`` tables on ``roof``."""
     if not guards:
@@ -47,13 +70,20 @@ def build_guards(guards: tuple[Guard, ...], roof: RoofGeometry) -> GuardSet:
     owner: list[int] = []
     for n, g in enumerate(guards):
         for f in guard_faces(n, g, roof):
-            length, width = float(roof.length[f]), float(roof.width[f])
+            length = float(roof.length[f])
             if g.slope_distance >= length:
                 raise ScenarioError(
                     f"guards[{n}].slope_distance = {g.slope_distance!r}: allowed "
                     f"0 < distance < {length:g} m on face {f} (eave to ridge)"
                 )
-            frame = (roof.origin[f], roof.up[f], roof.across[f], roof.normal[f], width,
+            a0, a1 = facet_span(roof, f, g.slope_distance)
+            if a1 <= a0:
+                raise ScenarioError(
+                    f"guards[{n}].slope_distance = {g.slope_distance!r}: the "
+                    f"line at that distance up face {f} misses the face"
+                )
+            start = roof.origin[f] + a0 * roof.across[f]
+            frame = (start, roof.up[f], roof.across[f], roof.normal[f], a1 - a0,
                      g.slope_distance, g.height_m)  # fmt: skip
             made = (
                 pad_plates(*frame, g.pad_width, g.pad_spacing)

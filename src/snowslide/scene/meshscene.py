@@ -55,6 +55,23 @@ def snow_depth(scenario: Scenario) -> float:
     return 2.0 * pack.radius + dz * (pack.nz - 1)
 
 
+def check_grid_size(roof: TriangleRoof, cell: float, source: str) -> None:
+    """Refuse (one line) a contact grid of cell 2 r too fine for the mesh,
+    before the snow is laid."""
+    from snowslide.errors import ScenarioError
+    from snowslide.scene.mesh.grid import MAX_CELLS
+
+    extent = np.ptp(roof.vertices, axis=0) + 4.0 * cell  # its padding
+    cells = float(np.prod(np.ceil(extent / cell)))
+    if cells > MAX_CELLS:
+        raise ScenarioError(
+            f"{source}: snowpack.radius = {0.5 * cell:g} m on a mesh "
+            f"{' x '.join(f'{e:.4g}' for e in np.ptp(roof.vertices, axis=0))} m "
+            f"needs {cells:.3g} contact cells, at most {MAX_CELLS:.3g}: use "
+            "larger particles, or check roof.mesh_scale (metres per mesh unit)"
+        )
+
+
 def _subset(laid, keep):
     """The laid snow at the centres ``keep`` (N,) bool."""
     import dataclasses
@@ -114,6 +131,7 @@ def build_mesh_scene(scenario: Scenario):
     )
     geometry = roof_geometry(roof)
     per_face = [materials[roof.group_material[g]] for g in roof.facet_group]
+    check_grid_size(roof, 2.0 * pack.radius, scenario.roof.mesh)
     rng = np.random.default_rng(scenario.simulation.seed)
     laid = lay_snow(
         roof, snow_depth(scenario), pack.radius, pack.lattice, pack.jitter, rng,

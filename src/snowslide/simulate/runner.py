@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from snowslide.config import Scenario, ScenarioError
 from snowslide.constants import SCENARIO_FILE
 from snowslide.errors import Interrupted, RunError
@@ -62,6 +64,33 @@ def _fresh(scenario: Scenario, out: Path, wall0: float, progress: bool):
     return job.loop(first_frame=0, wall0=wall0, progress=progress)
 
 
+def _same_roof(out: Path, model) -> None:
+    """Refuse to resume a mesh-roof run whose mesh file no longer gives the
+    roof the run started on (its geometry.npz)."""
+    from snowslide.io.geometry import load_geometry
+
+    if not model.roof.is_mesh:
+        return
+    saved = load_geometry(out)
+    if saved.tri.shape != model.roof.tri.shape or not np.array_equal(
+        saved.tri, model.roof.tri
+    ):
+        raise RunError(
+            f"{out}: roof.mesh {model_source(out)} no longer gives the roof this "
+            "run started on (its geometry.npz): restore the file, or start again"
+        )
+
+
+def model_source(out: Path) -> str:
+    import tomllib
+
+    try:
+        roof = tomllib.loads((out / SCENARIO_FILE).read_text("utf-8"))["roof"]
+        return repr(roof.get("mesh", ""))
+    except (OSError, KeyError, ValueError):
+        return "(unknown)"
+
+
 def resume(out: str | Path, *, progress: bool = False) -> dict[str, Any]:
     """Continue an interrupted run from its last checkpoint (bit for bit); a run
     killed before its first checkpoint starts again from its resolved scenario."""
@@ -84,6 +113,7 @@ def resume(out: str | Path, *, progress: bool = False) -> dict[str, Any]:
     arrays, meta = saved
     if scenario.weather.on:
         thaw = ThawJob(scenario, out, settle_first=False)
+        _same_roof(out, thaw.engine.model)
         try:
             thaw.restore(arrays, meta)
         except (KeyError, ValueError) as exc:
@@ -96,6 +126,7 @@ def resume(out: str | Path, *, progress: bool = False) -> dict[str, Any]:
         )
         return thaw.loop(wall0=wall0, progress=progress)
     job = _Job.start(scenario, out, settle_first=False)
+    _same_roof(out, job.engine.model)
     try:
         job.engine.state.restore(arrays)
     except KeyError as exc:

@@ -89,7 +89,7 @@ def glide_speeds(model, state, constants):
     labels = fragments(model.n, model.bonds.i, model.bonds.j, state.intact)
     n_frag = int(labels.max()) + 1 if len(labels) else 0
     face = state.roof_face
-    touching = face >= 0
+    touching = model.roof.touches_roof(face)  # fragments glide on roof faces
     speed = np.zeros(n_frag)
     down = np.zeros((n_frag, 3))
     if not touching.any():

@@ -88,7 +88,7 @@ class Thermal:
         area = face * r * r * np.minimum(length / opening, 3.0)
         area = np.where(nbonds == 0, 2.0 * np.pi * r * r, area)  # a loose grain
         outward = -inward / np.maximum(length, 1e-12)[:, None]
-        touching = state.roof_face >= 0
+        touching = model.roof.touches_roof(state.roof_face)  # a wall gives no roof heat
         fc = np.where(touching, state.roof_face, 0)
         normal = model.roof.normal[fc]
         facing = np.maximum(-np.einsum("ij,ij->i", outward, normal), 0.0)
@@ -173,7 +173,10 @@ class Thermal:
         # interface water runs down the roof, one base particle a step
         film = state.roof_water
         fc = np.where(state.roof_face >= 0, state.roof_face, 0)
-        along = np.einsum("ij,ij->i", x - model.roof.origin[fc], model.roof.up[fc])
+        if model.roof.is_mesh:  # facets' frames differ: downhill is down in z
+            along = x[:, 2].copy()
+        else:
+            along = np.einsum("ij,ij->i", x - model.roof.origin[fc], model.roof.up[fc])
         down = self._lower_neighbour(state, along, base_only=True, base=base)
         carry = film.copy()
         film[:] = 0.0
@@ -221,7 +224,7 @@ class Thermal:
         the stress is the weight of the snow above a particle's height over the
         roof, sigma = rho g cos(pitch) (h_top - h)."""
         model, x = self.model, state.x
-        on = state.roof_face >= 0
+        on = model.roof.touches_roof(state.roof_face)
         if not on.any():
             return
         roof = model.roof

@@ -34,7 +34,10 @@ from snowslide.scene.mesh.geometry import triangle_normals
 from snowslide.scene.mesh.grid import blocked_from_above
 
 FACET_ANGLE_DEG = 1.0  # [deg] normals of one facet agree to within this
-FACET_PLANE_TOL = 0.01  # [m] corners of one facet lie this close to its plane
+# [m] corners of one facet lie this close to its plane: snow is laid on the
+# facet's plane, so this is the most a particle can start overlapping a
+# triangle of it (the quiet start relaxes it); far below any particle radius
+FACET_PLANE_TOL = 0.002
 ROOF_MAX_PITCH_DEG = 60.0  # [deg] EN 1991-1-3 Table 5.2: mu_1 = 0 from 60 deg
 FLAT_PITCH_DEG = 0.5  # [deg] flatter than this: down-slope is taken as +y
 GROUND_TOL = 0.01  # [m] a facet no higher than this lies on the ground

@@ -232,6 +232,7 @@ def roof_geometry(roof: TriangleRoof):
         width=width,
         tri=np.ascontiguousarray(tri),
         tri_face=roof.tri_facet.astype(np.int64),
+        tri_normal=np.ascontiguousarray(roof.tri_normal),
         face_is_roof=roof.facet_is_roof.copy(),
         face_group=roof.facet_group.astype(np.int64),
         groups=np.array(roof.groups, dtype=np.str_),
