@@ -5,7 +5,7 @@ lying on a 40-degree roof, dt = 1e-4 s) steps on its built-in face and on
 the same face made of ``--triangles`` random triangles (a Delaunay
 triangulation of the face's corners and random points: one flat surface to
 the contact, many triangles per grid cell), in alternating rounds in one
-process; the figure is the median time per step of each and the share of the
+process; the figure is the fastest round's time per step of each and the share of the
 mesh roof's step that the triangles add:
 
     share = (t_mesh - t_plane) / t_mesh
@@ -93,7 +93,9 @@ def main(argv=None) -> int:
     for _ in range(args.rounds):  # alternating: drift hits both alike
         t_plane.append(time_steps(plane, args.steps))
         t_mesh.append(time_steps(mesh, args.steps))
-    tp, tm = float(np.median(t_plane)), float(np.median(t_mesh))
+    # the fastest round of each: what the code costs, least disturbed by the
+    # other work of a shared machine (the medians are reported too)
+    tp, tm = float(np.min(t_plane)), float(np.min(t_mesh))
     touching = int((mesh.state.roof_face >= 0).sum())
     out = {
         "particles": plane.model.n,
@@ -103,6 +105,8 @@ def main(argv=None) -> int:
         "threads": os.environ.get("NUMBA_NUM_THREADS", "all"),
         "step_plane_s": tp,
         "step_mesh_s": tm,
+        "step_plane_median_s": float(np.median(t_plane)),
+        "step_mesh_median_s": float(np.median(t_mesh)),
         "mesh_over_plane": tm / tp,
         "triangle_share": (tm - tp) / tm,
         "rounds": args.rounds,

@@ -48,7 +48,7 @@ def test_a_twisted_quad_is_found_from_each_triangles_own_plane():
         p = corners.mean(axis=0) + 0.99 * r * n
         got = nearest_mesh_faces(
             (p[0], p[1], p[2]), r, geo.tri, geo.tri_face, geo.tri_normal,
-            geo.normal, grid.lo, grid.shape, 2 * r, grid.cell_ptr, grid.cell_tri,
+            geo.normal, grid.lo, grid.shape, 1 / (2 * r), grid.cell_ptr, grid.cell_tri,
         )  # fmt: skip
         assert got.face == 0
         assert got.point.distance == pytest.approx(0.99 * r, rel=1e-9)

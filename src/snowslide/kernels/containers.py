@@ -50,7 +50,7 @@ MODEL_FIELDS = (
 PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
     "contact_kt_ratio roof_k roof_zeta roof_kt_ratio mu_static mu_kinetic "
-    "ground_k ground_zeta ground_mu ground_yield skin tgrid_cell"
+    "ground_k ground_zeta ground_mu ground_yield skin tgrid_inv_cell"
 ).split()
 LAW_FIELDS = ("k_n", "eta_n", "limit", "cohesion", "adhesion")
 STATE_FIELDS = (
@@ -138,7 +138,7 @@ def param_values(model, dt: float) -> dict[str, float]:
         "ground_mu": g.mu,
         "ground_yield": g.yield_stress,
         "skin": model.skin,
-        "tgrid_cell": model.triangle_cell,
+        "tgrid_inv_cell": 1.0 / model.triangle_cell,  # the kernel multiplies
     }
     return {f: float(values[f]) for f in PARAM_FIELDS}
 

@@ -116,7 +116,7 @@ def finish_pass(model, params, laws, state, work, limit2):
     gshape = model.tgrid_shape
     gptr = model.tgrid_ptr
     gtri = model.tgrid_tri
-    gcell = params.tgrid_cell
+    ginv = params.tgrid_inv_cell
     g_origin = model.guard_origin
     g_up = model.guard_up
     g_across = model.guard_across
@@ -165,7 +165,7 @@ def finish_pass(model, params, laws, state, work, limit2):
                 origin=origin, up=up, across=across, normal=normal, length=length,
                 width=width, tri=tri, tri_face=tri_face, tri_normal=tri_normal, glo=glo,
                 gshape=gshape,
-                gcell=gcell, gptr=gptr, gtri=gtri, law=roof_law, surf_mu_s=surf_mu_s,
+                ginv=ginv, gptr=gptr, gtri=gtri, law=roof_law, surf_mu_s=surf_mu_s,
                 surf_mu_k=surf_mu_k, surf_mu_wet=surf_mu_wet, surf_freeze=surf_freeze,
                 surf_glide=surf_glide, surf_adhesion=surf_adhesion, dt=dt,
                 roof_spring=roof_spring,

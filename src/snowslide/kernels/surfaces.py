@@ -77,12 +77,14 @@ MeshTouch = namedtuple("MeshTouch", ["face", "point", "face2", "point2"])
 
 
 @njit(**JIT_INLINE)
-def grid_cell(p, lo, shape, cell):
+def grid_cell(p, lo, shape, inv_cell):
     """Linear index of the triangle-grid cell holding p, -1 outside the grid
-    (a non-finite p fails the range test before any float becomes an int)."""
+    (a non-finite p fails the range test before any float becomes an int).
+    ``inv_cell`` = 1 / the cell edge: a product, not three divisions, for
+    every particle of every step."""
     c = 0
     for a in range(3):
-        u = (p[a] - lo[a]) / cell
+        u = (p[a] - lo[a]) * inv_cell
         if not (0.0 <= u < shape[a]):
             return -1
         c = c * shape[a] + int(u)
@@ -108,13 +110,13 @@ def _off_plane(p, tri, t, tri_normal):
 
 
 @njit(**JIT_INLINE)
-def nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo, gshape, gcell,
+def nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo, gshape, ginv,
                        gptr, gtri):  # fmt: skip
     """:data:`MeshTouch` of the surfaces within r of the centre p (module
     docstring): the triangles listed in p's grid cell (CSR gptr / gtri), the
     nearest point of each (Ericson's Voronoi regions)."""
     none = FacePoint(r, (0.0, 0.0, 0.0), False)
-    c = grid_cell(p, glo, gshape, gcell)
+    c = grid_cell(p, glo, gshape, ginv)  # ginv: 1 / the cell edge [1/m]
     if c < 0:
         return MeshTouch(-1, none, -1, none)
     # scalars, not tuples, in the loops: numba's parallel array analysis
@@ -184,7 +186,7 @@ def nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo, gshape, gce
 
 @njit(**JIT_INLINE)
 def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
-                 length, width, tri, tri_face, tri_normal, glo, gshape, gcell, gptr,
+                 length, width, tri, tri_face, tri_normal, glo, gshape, ginv, gptr,
                  gtri, law,
                  surf_mu_s, surf_mu_k, surf_mu_wet, surf_freeze, surf_glide,
                  surf_adhesion, dt, roof_spring, roof_stuck, roof_face,
@@ -195,13 +197,13 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
     to another one. A slip ends the stick and breaks an adhesion or freeze
     bond; a dry contact at rest relative to the roof sticks again. A mesh
     roof (``tri`` not empty): its surfaces are the faces, found through the
-    triangle grid (``glo``, ``gshape``, ``gcell``, ``gptr``, ``gtri``), and a
+    triangle grid (``glo``, ``gshape``, ``ginv``, ``gptr``, ``gtri``), and a
     second surface adds its normal force (module docstring)."""
     r = radius[i]
     p = row(x, i)
     if tri.shape[0] > 0:
         mesh = nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo,
-                                  gshape, gcell, gptr, gtri)  # fmt: skip
+                                  gshape, ginv, gptr, gtri)  # fmt: skip
         touch = Touch(mesh.face, mesh.point)
         if mesh.face2 >= 0:
             f = add(f, second_surface_force(mesh.point2, row(v, i), r, mass[i], law))
