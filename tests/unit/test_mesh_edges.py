@@ -4,6 +4,7 @@ be one-line errors (DESIGN §8, §11)."""
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -107,3 +108,33 @@ def test_a_rail_on_a_hip_stops_at_the_facets_edges(tmp_path):
     assert guards.plate_width.tolist() == pytest.approx([3.0])
     start = guards.plate_origin[0]
     assert start[0] == pytest.approx(1.5)  # from x = 1.5 to 4.5
+
+
+def test_walls_are_not_roof_to_the_thaw():
+    """A contact with a wall (a face that holds no snow) is not a roof
+    contact: no roof heat, no glide along it (simulate.thermal, slow)."""
+    from snowslide.scene.mesh import load_roof_mesh
+    from snowslide.scene.mesh.roof import roof_geometry as geometry_of
+
+    path = Path(__file__).parents[2] / "scenarios" / "meshes" / "porch.obj"
+    geo = geometry_of(load_roof_mesh(path))
+    wall = int(np.flatnonzero(~geo.face_is_roof)[0])
+    roof = int(np.flatnonzero(geo.face_is_roof)[0])
+    got = geo.touches_roof(np.array([-1, wall, roof]))
+    assert got.tolist() == [False, False, True]
+
+
+def test_resuming_on_a_changed_mesh_is_refused(tmp_path):
+    """A mesh run resumes only on the roof it started on (its geometry.npz)."""
+    from snowslide.errors import RunError
+    from snowslide.simulate import run
+    from snowslide.simulate.runner import _same_roof
+
+    sc = _mesh_scenario(tmp_path, **{"simulation.duration": 0.02})
+    out = tmp_path / "run"
+    run(sc, out=out)
+    _same_roof(out, build_scene(sc).model)  # the same file: fine
+    obj = tmp_path / "roof.obj"
+    obj.write_text(obj.read_text().replace("v 6.0 0.0 3.0", "v 6.5 0.0 3.0", 1))
+    with pytest.raises(RunError, match="no longer gives the roof"):
+        _same_roof(out, build_scene(sc).model)
