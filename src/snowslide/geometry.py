@@ -19,6 +19,10 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from numpy.typing import NDArray
 
+# point-triangle pairs per pass of RoofGeometry.over_triangles (~100 MB of
+# work arrays at most)
+PAIRS = 1 << 20
+
 
 @dataclass(slots=True, frozen=True)
 class RoofGeometry:
@@ -171,9 +175,16 @@ class RoofGeometry:
             )
         return inside
 
-    def _covers_mesh(self, x: NDArray[np.float64], chunk: int = 4096):
-        inside = np.zeros(len(x), dtype=np.bool_)
-        keep = self.face_is_roof[self.tri_face]
+    def _covers_mesh(self, x: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return self.over_triangles(x, self.face_is_roof[self.tri_face])
+
+    def over_triangles(
+        self, x: NDArray[np.float64], keep: NDArray[np.bool_]
+    ) -> NDArray[np.bool_]:
+        """(M,) True where a centre of ``x`` (M, 3) lies inside one of the
+        triangles ``keep`` (T,) seen along the triangle's normal, and above
+        its plane (on its face's snow side); either winding."""
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
         tri = self.tri[keep]
         n = self._tri_normals()[keep]  # (T, 3), each on its face's snow side
         a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
@@ -182,12 +193,14 @@ class RoofGeometry:
         e = [wind * np.cross(n, b - a), wind * np.cross(n, c - b),
              wind * np.cross(n, a - c)]  # fmt: skip
         corners = (a, b, c)
-        for lo in range(0, len(x), chunk):
-            p = x[lo : lo + chunk, None, :]  # (M, 1, 3)
+        inside = np.zeros(len(x), dtype=np.bool_)
+        step = max(1, PAIRS // max(len(tri), 1))  # points per pass
+        for lo in range(0, len(x), step):
+            p = x[lo : lo + step, None, :]  # (M, 1, 3)
             ok = np.einsum("mtk,tk->mt", p - a, n) > 0.0
             for k in range(3):
                 ok &= np.einsum("mtk,tk->mt", p - corners[k], e[k]) >= 0.0
-            inside[lo : lo + chunk] = ok.any(axis=1)
+            inside[lo : lo + step] = ok.any(axis=1)
         return inside
 
     def _tri_normals(self) -> NDArray[np.float64]:

@@ -166,6 +166,7 @@ def test_a_mesh_roof_without_eaves_is_a_one_line_error(mesh_run, tmp_path, capsy
 
 
 def test_on_face_in_chunks_is_the_same(monkeypatch):
+    from snowslide import geometry
     from snowslide.analysis import hazard_mesh
 
     geo = example_geometry("standing_seam")  # faces of many 0.5 m panels
@@ -174,6 +175,6 @@ def test_on_face_in_chunks_is_the_same(monkeypatch):
     x = rng.uniform(lo, hi + [0, 0, 0.5], (500, 3))
     face = int(geo.roof_faces[0])
     whole = hazard_mesh.on_face(geo, face, x)
-    monkeypatch.setattr(hazard_mesh, "CHUNK", 7)  # a few points a pass
+    monkeypatch.setattr(geometry, "PAIRS", 7)  # a few points a pass
     np.testing.assert_array_equal(hazard_mesh.on_face(geo, face, x), whole)
     assert 0 < whole.sum() < len(x)  # the sample lands both on and off it

@@ -27,8 +27,6 @@ from numpy.typing import NDArray
 from snowslide.eaves import Eaves, eaves, pitch_deg
 from snowslide.geometry import RoofGeometry
 
-CHUNK = 1 << 20  # point-triangle pairs per pass of on_face (~100 MB of work arrays)
-
 
 def mesh_friction(run_dir: str | Path, roof: RoofGeometry, face: int) -> float:
     """Kinetic friction of ``face``'s surface: its material as the run
@@ -118,20 +116,4 @@ def top_of_snow(roof: RoofGeometry, lines: Eaves, x: NDArray) -> float | None:
 def on_face(roof: RoofGeometry, face: int, x: NDArray) -> NDArray[np.bool_]:
     """(M,) centres inside a triangle of ``face`` seen along its normal and
     above its plane."""
-    tri = roof.tri[roof.tri_face == face]
-    n = roof.normal[face]
-    x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
-    # either winding: turn each triangle's edge normals by its own orientation
-    turn = np.sign(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) @ n)
-    inward = [
-        turn[:, None] * np.cross(n, tri[:, (i + 1) % 3] - tri[:, i]) for i in range(3)
-    ]  # (T, 3) each, into the triangle
-    out = np.zeros(len(x), dtype=np.bool_)
-    step = max(1, CHUNK // max(len(tri), 1))  # points per pass: ~CHUNK pairs
-    for lo in range(0, len(x), step):
-        p = x[lo : lo + step, None, :]  # (M, 1, 3)
-        ok = (p - tri[None, :, 0]) @ n > 0.0
-        for i in range(3):
-            ok &= np.einsum("mtk,tk->mt", p - tri[None, :, i], inward[i]) >= 0.0
-        out[lo : lo + step] = ok.any(axis=1)
-    return out
+    return roof.over_triangles(x, roof.tri_face == face)
