@@ -33,15 +33,22 @@ def check_known_keys(
             raise ScenarioError(unknown("section", section, names))
         if not isinstance(body, dict):
             raise ScenarioError(f"[{section}] must be a table of keys, got {body!r}")
-        allowed = list(sections[section].model_fields)
-        for key in body:
-            if key not in allowed:
-                near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-                hint = f"; did you mean '{section}.{near[0]}'?" if near else ""
-                raise ScenarioError(
-                    f"unknown key {f'{section}.{key}'!r}{hint} (keys of [{section}]: "
-                    f"{', '.join(allowed)})"
-                )
+        check_table_keys(body, list(sections[section].model_fields), section,
+                         f"[{section}]")  # fmt: skip
+
+
+def check_table_keys(body, allowed: list[str], prefix: str, label: str) -> None:
+    """Raise :class:`ScenarioError` for a key of the table ``body`` not in
+    ``allowed``, named ``prefix.key`` (with the nearest allowed one), and the
+    keys of ``label`` listed."""
+    for key in body:
+        if key not in allowed:
+            near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
+            hint = f"; did you mean '{prefix}.{near[0]}'?" if near else ""
+            raise ScenarioError(
+                f"unknown key {f'{prefix}.{key}'!r}{hint} (keys of {label}: "
+                f"{', '.join(allowed)})"
+            )
 
 
 def format_validation_error(exc: ValidationError) -> str:

@@ -88,8 +88,7 @@ class Guard(BaseModel):
 
 def check_guard_tables(body) -> None:
     """Raise ScenarioError unless ``body`` is a list of tables of known keys."""
-    import difflib
-
+    from snowslide.config.errors import check_table_keys
     from snowslide.errors import ScenarioError
 
     if not isinstance(body, (list, tuple)) or not all(
@@ -100,14 +99,7 @@ def check_guard_tables(body) -> None:
         )
     allowed = list(Guard.model_fields)
     for n, table in enumerate(body):
-        for key in table:
-            if key not in allowed:
-                near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-                hint = f"; did you mean 'guards[{n}].{near[0]}'?" if near else ""
-                raise ScenarioError(
-                    f"unknown key 'guards[{n}].{key}'{hint} (keys of [[guards]]: "
-                    f"{', '.join(allowed)})"
-                )
+        check_table_keys(table, allowed, f"guards[{n}]", "[[guards]]")
 
 
 def check_on_planar_roof(guards, shape: str, length: float) -> None:
