@@ -55,14 +55,25 @@ def snow_depth(scenario: Scenario) -> float:
     return 2.0 * pack.radius + dz * (pack.nz - 1)
 
 
+def contact_grid(roof: TriangleRoof, r_max: float) -> dict:
+    """The Model's ``triangle_grid`` and ``triangle_cell`` for particles of
+    radius up to ``r_max`` [m]: cell 2 r_max, every triangle within r_max of
+    a cell listed in it (scene.mesh.grid)."""
+    cell = 2.0 * r_max
+    return {
+        "triangle_grid": triangle_grid(roof, cell, reach=0.5 * cell),
+        "triangle_cell": cell,
+    }
+
+
 def check_grid_size(roof: TriangleRoof, cell: float, source: str) -> None:
     """Refuse (one line) a contact grid of cell 2 r too fine for the mesh,
     before the snow is laid."""
     from snowslide.errors import ScenarioError
-    from snowslide.scene.mesh.grid import MAX_CELLS
+    from snowslide.scene.mesh.grid import MAX_CELLS, grid_frame
 
-    extent = np.ptp(roof.vertices, axis=0) + 4.0 * cell  # its padding
-    cells = float(np.prod(np.ceil(extent / cell)))
+    _, shape = grid_frame(roof.vertices, cell, reach=0.5 * cell)
+    cells = float(np.prod(shape.astype(np.float64)))
     if cells > MAX_CELLS:
         raise ScenarioError(
             f"{source}: snowpack.radius = {0.5 * cell:g} m on a mesh "
@@ -152,12 +163,10 @@ def build_mesh_scene(scenario: Scenario):
          geometry.normal[laid.facet]], axis=1,
     )  # fmt: skip
     bonds = build_bonds(scenario.bonds, laid.x, radius, rng, pack.lattice, frames)
-    cell = 2.0 * float(radius.max())
     model = build_model(
         scenario, radius, mass, bonds, geometry, pack.lattice,
         surfaces=RoofSurfaces.of_materials(per_face),
-        triangle_grid=triangle_grid(roof, cell, reach=0.5 * cell),
-        triangle_cell=cell,
+        **contact_grid(roof, float(radius.max())),
         guards=guards,
     )  # fmt: skip
     state = State.at_rest(
@@ -179,11 +188,9 @@ def with_mesh_roof(model, roof: TriangleRoof, surfaces: RoofSurfaces | None = No
         surfaces = RoofSurfaces(
             **{k: np.repeat(v, geometry.n_faces) for k, v in first.items()}
         )
-    cell = 2.0 * float(model.radius.max())
     return dataclasses.replace(
         model,
         roof=geometry,
         surfaces=surfaces,
-        triangle_grid=triangle_grid(roof, cell, reach=0.5 * cell),
-        triangle_cell=cell,
+        **contact_grid(roof, float(model.radius.max())),
     )

@@ -50,6 +50,15 @@ def triangle_grid(roof, cell: float, reach: float | None = None) -> TriangleGrid
     return build_grid(roof.vertices, roof.triangles, cell, reach)
 
 
+def grid_frame(vertices, cell: float, reach: float):
+    """(lo (3,) [m], shape (3,) int64) of the grid over ``vertices``: their box
+    grown by max(1, ceil(reach / cell)) cells on every side (module doc)."""
+    v = np.asarray(vertices, dtype=np.float64)
+    pad = max(1, math.ceil(reach / cell)) * cell
+    lo = v.min(axis=0) - pad
+    return lo, np.ceil((v.max(axis=0) + pad - lo) / cell).astype(np.int64)
+
+
 def build_grid(vertices, triangles, cell: float, reach: float | None = None):
     """:func:`triangle_grid` of bare arrays (V, 3) [m] and (T, 3)."""
     if not (math.isfinite(cell) and cell > 0.0):
@@ -59,9 +68,7 @@ def build_grid(vertices, triangles, cell: float, reach: float | None = None):
         raise ValueError(f"reach = {reach!r}: allowed a finite number >= 0 [m]")
     v = np.asarray(vertices, dtype=np.float64)
     tri = np.asarray(triangles, dtype=np.int64)
-    pad = max(1, math.ceil(reach / cell)) * cell
-    lo = v.min(axis=0) - pad
-    shape = np.ceil((v.max(axis=0) + pad - lo) / cell).astype(np.int64)
+    lo, shape = grid_frame(v, cell, reach)
     if float(np.prod(shape.astype(np.float64))) > MAX_CELLS:
         raise ValueError(
             f"cell = {cell!r} m: {int(np.prod(shape)):,} cells over the mesh, "
