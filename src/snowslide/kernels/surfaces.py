@@ -59,9 +59,18 @@ def nearest_face(p, r, origin, up, across, normal, length, width):
     """:data:`Touch` of the nearest face within r of the centre p, or face -1.
     (A named result: numba's parallel array analysis misreads a plain tuple
     unpacked into an int and a tuple as an array shape.)"""
-    best = -1
-    best_pt = FacePoint(r, (0.0, 0.0, 0.0), False)
-    for fc in range(origin.shape[0]):
+    none = Touch(-1, FacePoint(r, (0.0, 0.0, 0.0), False))
+    return nearer_face(p, 0, origin.shape[0], none, origin, up, across, normal,
+                       length, width)  # fmt: skip
+
+
+@njit(**JIT_INLINE)
+def nearer_face(p, first, last, touch, origin, up, across, normal, length, width):
+    """``touch``, or the :data:`Touch` of the nearest of the thin plates
+    ``first`` to ``last`` - 1 (roof faces, guard plates) if one is nearer."""
+    best = touch.face
+    best_pt = touch.point
+    for fc in range(first, last):
         pt = nearest_on_face(
             p, row(origin, fc), row(up, fc), row(across, fc), row(normal, fc),
             length[fc], width[fc],
@@ -241,8 +250,7 @@ def nearest_plate(p, r, origin, up, across, normal, length, width, plate_ptr,
     """:data:`Touch` of the nearest plate of a holding guard within r of the
     centre p, or plate -1 (a failed guard's plates no longer act). A guard's
     plates share one plane: a centre further than r from it skips them all."""
-    best = -1
-    best_pt = FacePoint(r, (0.0, 0.0, 0.0), False)
+    touch = Touch(-1, FacePoint(r, (0.0, 0.0, 0.0), False))
     for k in range(guard_intact.shape[0]):
         first = plate_ptr[k]
         if not guard_intact[k] or first == plate_ptr[k + 1]:
@@ -252,14 +260,9 @@ def nearest_plate(p, r, origin, up, across, normal, length, width, plate_ptr,
              + (p[2] - origin[first, 2]) * normal[first, 2])  # fmt: skip
         if abs(h) >= r:
             continue
-        for q in range(first, plate_ptr[k + 1]):
-            pt = nearest_on_face(
-                p, row(origin, q), row(up, q), row(across, q), row(normal, q),
-                length[q], width[q],
-            )  # fmt: skip
-            if pt.distance < best_pt.distance:
-                best, best_pt = q, pt
-    return Touch(best, best_pt)
+        touch = nearer_face(p, first, plate_ptr[k + 1], touch, origin, up, across,
+                            normal, length, width)  # fmt: skip
+    return touch
 
 
 @njit(**JIT_INLINE)
