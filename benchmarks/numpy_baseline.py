@@ -15,8 +15,11 @@ the same trajectory as the kernels to rounding (tests/unit/test_numpy_baseline.p
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from snowslide.kernels.groups import FAST_STEPS, MAX_FAST, REACH_CAP
 from snowslide.kernels.step import STATUS_NONFINITE, STATUS_OK
 from snowslide.physics.roof import ADHERED, DRY, FROZEN, STICK_SPEED, WET
 
@@ -113,14 +116,8 @@ class NumpyStep:
             bad, e = self.integrate(force, torque)
             if bad > 0:
                 return STATUS_NONFINITE
-            # moved: the displacement since the rebuild less the shift c (the
-            # middle of the previous step's displacement box) past half the skin
-            if _dot(e - self.a["shift"], e - self.a["shift"]).max(
-                initial=0.0
-            ) > 0.25 * (skin * skin):
+            if self.stale(e, skin):
                 self.rebuild()
-            elif len(e):
-                self.a["shift"][...] = 0.5 * (e.min(axis=0) + e.max(axis=0))
         return STATUS_OK
 
     def forces(self) -> tuple[np.ndarray, np.ndarray]:
@@ -381,6 +378,77 @@ class NumpyStep:
         ok = np.isfinite(_dot(e, e)) & np.isfinite(a["v"].sum(axis=1))
         return int((~ok).sum()), e
 
+    def stale(self, e: np.ndarray, skin: float) -> bool:
+        """The rebuild test (kernels.groups); sets the next step's shift.
+        Without groups: a displacement since the rebuild less the shift c (the
+        middle of the previous step's displacement box) past half the skin.
+        With them: a particle's past its group's reach, or a group's box of
+        displacements with a diagonal past the skin; c from the groups at
+        G = skin (all when none is)."""
+        a = self.a
+        far2 = _dot(e - a["shift"], e - a["shift"])
+        group, reach2 = a["nl_group"], a["nl_reach2"]
+        if not len(reach2):
+            if far2.max(initial=0.0) > 0.25 * (skin * skin):
+                return True
+            if len(e):
+                a["shift"][...] = 0.5 * (e.min(axis=0) + e.max(axis=0))
+            return False
+        lo = np.full((len(reach2), 3), np.inf)
+        hi = np.full((len(reach2), 3), -np.inf)
+        for k in range(3):
+            np.minimum.at(lo[:, k], group, e[:, k])
+            np.maximum.at(hi[:, k], group, e[:, k])
+        if np.any(far2 > reach2[group]) or np.any(_dot(hi - lo, hi - lo) > skin * skin):
+            return True
+        near = reach2 <= 0.25 * skin * skin
+        if not near.any():
+            near[:] = True
+        a["shift"][...] = 0.5 * (lo[near].min(axis=0) + hi[near].max(axis=0))
+        return False
+
+    def groups(self) -> None:
+        """The fragments of the rebuild test and each one's (G / 2)^2: skin
+        for a slow fragment, from every other fragment's box of centres for a
+        fast one; none when nothing is fast (kernels.groups)."""
+        a = self.a
+        x, radius, skin, dt = a["x"], a["radius"], self.p["skin"], self.p["dt"]
+        together = 0.5 * skin / (FAST_STEPS * dt)
+        v, intact = a["v"], a["intact"]
+        pi, pj = self.nl_i, a["nl_j"].astype(np.int64)
+        dv = v[pj] - v[pi]
+        slow = _dot(dv, dv) <= together * together
+        i = np.concatenate([a["bond_i"][intact], pi[slow]])
+        j = np.concatenate([a["bond_j"][intact], pj[slow]])
+        graph = coo_matrix(
+            (np.ones(len(i), dtype=np.int8), (i, j)), shape=(len(x),) * 2
+        )
+        labels = connected_components(graph, directed=False)[1].astype(np.int32)
+        count = int(labels.max(initial=-1)) + 1
+        none = np.zeros(0, np.int32), np.zeros(0)
+        speed2 = np.zeros(count)
+        np.maximum.at(speed2, labels, _dot(v, v))
+        fast = speed2 > together * together
+        fast[np.argsort(-speed2, kind="stable")[MAX_FAST:]] = False
+        if count <= 1 or not fast.any():
+            a["nl_group"], a["nl_reach2"] = none
+            return
+        lo = np.full((count, 3), np.inf)
+        hi = np.full((count, 3), -np.inf)
+        for k in range(3):
+            np.minimum.at(lo[:, k], labels, x[:, k])
+            np.maximum.at(hi[:, k], labels, x[:, k])
+        sep = np.maximum(
+            np.maximum(lo[None, :] - hi[:, None], lo[:, None] - hi[None, :]), 0.0
+        )
+        sq = sep * sep
+        dist = np.sqrt((sq[..., 0] + sq[..., 1]) + sq[..., 2])
+        np.fill_diagonal(dist, np.inf)
+        cap = REACH_CAP * skin
+        clear = np.maximum(skin, np.minimum(cap, dist.min(axis=1) - 2.0 * radius.max()))
+        clear[~fast] = skin
+        a["nl_group"], a["nl_reach2"] = labels, 0.25 * clear * clear
+
     def rebuild(self) -> None:
         """Full Verlet rows of the never-bonded pairs within r_i + r_j + skin,
         sorted by neighbour; tangential springs of persisting pairs carried over."""
@@ -410,10 +478,11 @@ class NumpyStep:
         hist = np.zeros((len(rows), 3))
         hist[slot >= 0] = a["nl_hist"][slot[slot >= 0]]
         a["nl_ptr"], a["nl_j"], a["nl_hist"] = ptr, cols.astype(np.int32), hist
+        self._rows()
+        self.groups()
         a["x_ref"][...] = x
         a["shift"][...] = 0.0
         self.rebuilds += 1
-        self._rows()
 
 
 def _lookup(keys, values, queries, missing):

@@ -13,6 +13,9 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+# the fragments of the rebuild test when there are none (kernels.groups)
+NO_GROUPS = {"nl_group": np.zeros(0, dtype=np.int32), "nl_reach2": np.zeros(0)}
+
 
 @dataclass(slots=True)
 class State:
@@ -39,6 +42,10 @@ class State:
     nl_ptr        : (N + 1,) int64  Verlet rows: pairs never bonded within
     nl_j          : (P,)   int32    r_i + r_j + skin (CSR, sorted)
     nl_hist       : (P, 3) float64  [m] their tangential springs
+    nl_group      : (N,) int32      fragment of each particle at that build, for
+                                    the rebuild test (kernels.groups); empty:
+                                    one fragment, the global test
+    nl_reach2     : (F,) float64    [m^2] each fragment's bound on |dx - shift|^2
     heat          : (N,)   float64  [J] enthalpy relative to ice at 0 degC
                                     (physics.thermal); with snow_mass it gives
                                     temperature and moisture (weather on)
@@ -77,6 +84,8 @@ class State:
     nl_ptr: NDArray[np.int64]
     nl_j: NDArray[np.int32]
     nl_hist: NDArray[np.float64]
+    nl_group: NDArray[np.int32]
+    nl_reach2: NDArray[np.float64]
     heat: NDArray[np.float64]
     snow_mass: NDArray[np.float64]
     roof_water: NDArray[np.float64]
@@ -137,6 +146,8 @@ class State:
             nl_ptr=np.zeros(n + 1, dtype=np.int64),
             nl_j=np.zeros(0, dtype=np.int32),
             nl_hist=np.zeros((0, 3)),
+            nl_group=NO_GROUPS["nl_group"].copy(),
+            nl_reach2=NO_GROUPS["nl_reach2"].copy(),
             heat=np.zeros(n),
             snow_mass=np.zeros(n),
             roof_water=np.zeros(n),
@@ -158,8 +169,13 @@ class State:
 
     def restore(self, arrays: dict[str, np.ndarray]) -> None:
         """Put back saved arrays in place (exact copies); raises KeyError for a
-        missing one and ValueError for one of another shape."""
+        missing one and ValueError for one of another shape. A checkpoint
+        older than the fragments' rebuild test (no ``nl_group``) gets none:
+        the global test, with which its lists were built."""
         for name, current in self.arrays().items():
+            if name in NO_GROUPS and name not in arrays:
+                setattr(self, name, NO_GROUPS[name].copy())
+                continue
             saved = arrays[name]
             if name.startswith("nl_"):  # the lists change length with the pairs
                 setattr(self, name, np.ascontiguousarray(saved, dtype=current.dtype))

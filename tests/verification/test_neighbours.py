@@ -117,3 +117,43 @@ def test_a_pack_moving_as_one_never_rebuilds():
     assert eng.advance(500) == 0
     assert np.allclose(eng.state.x[:, 0] - x[:, 0], 20.0 * 500 * eng.dt)
     assert eng.state.rebuilds == 0
+
+
+def _block_falling_by_a_pack(skin: float, dx: float):
+    """A bonded block dropped from 1 m beside (``dx`` = 0.5 m) or onto (0) a
+    bonded slab at rest on the ground: two fragments, one fast."""
+    sc = Scenario().with_overrides({"contact.skin": skin})
+    pack = lattice_block(6, 6, 2, R, (0.0, 20.0, 2.0 * R))
+    block = lattice_block(3, 3, 3, R, (dx, 20.0, 1.0))
+    x = np.concatenate([pack, block])
+    return make_engine(sc, x, dt=2e-4, density=300.0, moisture=0.05)
+
+
+@pytest.mark.parametrize("dx", [0.5, 0.0], ids=["beside", "onto"])
+def test_a_falling_block_rebuilds_by_its_own_reach(dx):
+    """The rebuild test by fragments (kernels.groups): the falling block is
+    its own fragment, far from the slab, and may fall half its clearance
+    (up to 4 skins) between builds instead of half a skin. The frames are the
+    same bits as with a skin of 0.05 r, which rebuilds every few steps, and
+    with lists built every step, so no pair was ever missed."""
+    steps = 2600  # 0.52 s: the fall (0.45 s) and the landing
+    runs = {}
+    for skin in (0.05, 0.3):
+        eng = _block_falling_by_a_pack(skin, dx)
+        assert eng.advance(steps) == 0
+        runs[skin] = eng
+    every = _block_falling_by_a_pack(0.3, dx)
+    for _ in range(steps):
+        assert every.advance(1) == 0
+        every.rebuild_lists()
+    a = runs[0.3].state
+    # the block landed: on the ground (bottom ~0) or on the slab (~4 R)
+    assert a.x[-27:, 2].min() < 5.0 * R
+    for eng in (runs[0.05], every):
+        for key in ("x", "v", "omega", "shear", "intact"):
+            np.testing.assert_array_equal(getattr(eng.state, key), getattr(a, key),
+                                          err_msg=key)  # fmt: skip
+    # the global test alone: a rebuild per half skin (4.5 mm) of the fall
+    fall = 1.0 - a.x[-27:, 2].min()
+    global_rebuilds = fall / (0.5 * 0.3 * R)
+    assert a.rebuilds < 0.3 * global_rebuilds

@@ -56,6 +56,7 @@ LAW_FIELDS = ("k_n", "eta_n", "limit", "cohesion", "adhesion")
 STATE_FIELDS = (
     "x v omega shear intact bond_rest roof_spring roof_stuck roof_face "
     "roof_state ground_spring ground_dent x_ref shift nl_ptr nl_j nl_hist "
+    "nl_group nl_reach2 "
     "guard_intact guard_load guard_peak"
 ).split()
 WORK_FIELDS = (

@@ -19,8 +19,13 @@ import numpy as np
 from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
+from snowslide.kernels.groups import build_groups
 
 _BITS = 21  # per axis in a packed cell key
+# neighbours a row keeps from its counting scan (48 B a particle while the
+# lists are built); a longer row (rare in bonded snow: its rows hold only the
+# pairs never bonded) is scanned a second time
+ROW_SCRATCH = 12
 _OFF, _LOW = 1 << (_BITS - 1), (1 << _BITS) - 1
 
 
@@ -168,11 +173,13 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
     mask = nb - 1
     start, order, key = bin_particles(x, cell, mask)
     counts = np.zeros(n + 1, dtype=np.int64)
-    probe = np.empty(0, dtype=np.int32)
+    # one scan: a row's first ROW_SCRATCH neighbours are kept as it is counted
+    scratch = np.empty((n, ROW_SCRATCH), dtype=np.int32)
     for i in prange(n):
         counts[i + 1] = _scan_row(
-            x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j, probe
-        )
+            x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j,
+            scratch[i],
+        )  # fmt: skip
     for i in range(n):
         counts[i + 1] += counts[i]
     total = counts[n]
@@ -181,9 +188,14 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
     for i in prange(n):
         lo, hi = counts[i], counts[i + 1]
         row = nbr[lo:hi]
-        _scan_row(
-            x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j, row
-        )
+        if hi - lo <= ROW_SCRATCH:
+            for p in range(hi - lo):
+                row[p] = scratch[i, p]
+        else:  # a longer row is scanned again, into its place
+            _scan_row(
+                x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j,
+                row,
+            )  # fmt: skip
         _sort_small(row, hi - lo)
         for p in range(lo, hi):
             q = _find(old_j, old_ptr[i], old_ptr[i + 1], nbr[p])
@@ -196,7 +208,8 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
 @njit(**JIT)
 def rebuild(model, params, state):
     """New Verlet lists for the state's positions (tangential springs of pairs
-    that persist carried over); the displacement reference reset."""
+    that persist carried over), the fragments of the rebuild test
+    (kernels.groups); the displacement reference reset."""
     ptr, nbr, hist = build_neighbours(
         state.x,
         model.radius,
@@ -210,5 +223,11 @@ def rebuild(model, params, state):
     state.nl_ptr = ptr
     state.nl_j = nbr
     state.nl_hist = hist
+    group, reach2 = build_groups(
+        state.x, state.v, model.radius, params.skin, params.dt, model.bond_ptr,
+        model.bond_j, state.intact, ptr, nbr,
+    )  # fmt: skip
+    state.nl_group = group
+    state.nl_reach2 = reach2
     state.x_ref[:] = state.x
     state.shift[:] = 0.0

@@ -4,7 +4,8 @@ Two parallel passes per step: :func:`kernels.pairs.pair_pass` (gravity, the
 bonds each particle owns, its Verlet contacts) and :func:`finish_pass` (the
 bonds of which it is the far end, roof, guards, ground, integration), then,
 with guards, the serial sum of the force on each (:func:`guard_loads`), and
-the neighbour lists are rebuilt when a particle has moved far enough. Every
+the neighbour lists are rebuilt when a particle has moved far enough (by the
+global test of :func:`finish_pass`, or by fragments, kernels.groups). Every
 function takes the containers of kernels.containers.
 """
 
@@ -19,6 +20,7 @@ from numba import njit, prange
 from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.grid import rebuild
+from snowslide.kernels.groups import groups_moved
 from snowslide.kernels.pairs import Load, pair_pass
 from snowslide.kernels.surfaces import ground_contact, guard_contact, roof_contact
 from snowslide.physics.ground import GroundLaw
@@ -27,8 +29,9 @@ from snowslide.physics.roof import RoofLaw
 STATUS_OK, STATUS_NONFINITE = 0, 1
 
 # steps taken, status, neighbour rebuilds, and the (possibly new) Verlet lists
+# and fragments of the rebuild test (a rebuild replaces the state's arrays)
 Advanced = namedtuple("Advanced", ["steps", "status", "rebuilds", "nl_ptr", "nl_j",
-                                   "nl_hist"])  # fmt: skip
+                                   "nl_hist", "nl_group", "nl_reach2"])  # fmt: skip
 
 
 @njit(**JIT_INLINE)
@@ -253,13 +256,29 @@ def advance(n_steps, model, params, laws, state, work):
             guard_loads(model, state, work, s + 1)
         if bad > 0:
             return Advanced(s + 1, STATUS_NONFINITE, rebuilds, state.nl_ptr,
-                            state.nl_j, state.nl_hist)  # fmt: skip
-        if moved > 0:
+                            state.nl_j, state.nl_hist, state.nl_group,
+                            state.nl_reach2)  # fmt: skip
+        # the middle of the displacements' box: the smallest max |dx - c|
+        c0, c1, c2 = 0.5 * (lo0 + hi0), 0.5 * (lo1 + hi1), 0.5 * (lo2 + hi2)
+        stale = moved > 0
+        if state.nl_reach2.shape[0] > 0:  # by groups that move together
+            stale, c0, c1, c2 = groups_moved(state.x, state.x_ref, state.shift,
+                                             state.nl_group, state.nl_reach2,
+                                             params.skin)  # fmt: skip
+        if stale:
             rebuild(model, params, state)
             rebuilds += 1
-        else:  # the middle of the displacements' box: the smallest max |dx - c|
-            state.shift[0] = 0.5 * (lo0 + hi0)  # along each axis
-            state.shift[1] = 0.5 * (lo1 + hi1)
-            state.shift[2] = 0.5 * (lo2 + hi2)
+        else:
+            state.shift[0] = c0
+            state.shift[1] = c1
+            state.shift[2] = c2
     return Advanced(n_steps, STATUS_OK, rebuilds, state.nl_ptr, state.nl_j,
-                    state.nl_hist)  # fmt: skip
+                    state.nl_hist, state.nl_group, state.nl_reach2)  # fmt: skip
+
+
+@njit(**JIT)
+def rebuild_now(model, params, state):
+    """One rebuild, whatever the test says: :data:`Advanced` of no steps."""
+    rebuild(model, params, state)
+    return Advanced(0, STATUS_OK, 1, state.nl_ptr, state.nl_j, state.nl_hist,
+                    state.nl_group, state.nl_reach2)  # fmt: skip

@@ -13,7 +13,8 @@ import numpy as np
 from snowslide import analysis
 from snowslide.kernels import containers as kc
 from snowslide.kernels.grid import build_neighbours
-from snowslide.kernels.step import advance
+from snowslide.kernels.groups import build_groups
+from snowslide.kernels.step import advance, rebuild_now
 from snowslide.model import Model
 from snowslide.physics.constants import LawConstants, law_constants
 from snowslide.scene import Scene
@@ -61,6 +62,14 @@ class Engine:
             np.zeros(0, dtype=np.int32),
             np.zeros((0, 3)),
         )
+        # the rebuild test's references for these lists (a resumed run puts
+        # back its own with the rest of its state)
+        state.nl_group, state.nl_reach2 = build_groups(
+            state.x, state.v, model.radius, model.skin, self.dt, model.bonds.ptr,
+            model.bonds.j, state.intact, state.nl_ptr, state.nl_j,
+        )  # fmt: skip
+        state.x_ref[:] = state.x
+        state.shift[:] = 0.0
 
     @classmethod
     def from_scene(cls, scene: Scene, dt: float) -> Engine:
@@ -87,6 +96,7 @@ class Engine:
             self._kwork,
         )
         st.nl_ptr, st.nl_j, st.nl_hist = res.nl_ptr, res.nl_j, res.nl_hist
+        st.nl_group, st.nl_reach2 = res.nl_group, res.nl_reach2
         st.step += res.steps
         st.rebuilds += res.rebuilds
         broke = self.work["guard_broke"]
@@ -95,6 +105,15 @@ class Engine:
             st.guard_failed_t[failed] = t0 + broke[failed] * self.dt
             broke[:] = -1
         return int(res.status)
+
+    def rebuild_lists(self) -> None:
+        """Rebuild the Verlet lists and the rebuild test's references now
+        (advance rebuilds them when its test says so; a check of that test
+        compares with lists built every step)."""
+        st = self.state
+        res = rebuild_now(self._kmodel, self._kparams, kc.kernel_state(st))
+        st.nl_ptr, st.nl_j, st.nl_hist = res.nl_ptr, res.nl_j, res.nl_hist
+        st.nl_group, st.nl_reach2 = res.nl_group, res.nl_reach2
 
     def set_time(self, t: float) -> None:
         """Put the physical clock at ``t`` [s] from the current step on (the
