@@ -111,19 +111,28 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="CI smoke: N = 1,500 and 6,000, few steps, 0.1 s of the default scene",
+        help="CI smoke: N = 1,500 and 6,000, few steps, 0.1 s of the Table II "
+        "scene, 600 s of the default thaw",
     )
     p.add_argument(
         "--default-duration",
         type=float,
         default=None,
         metavar="SECONDS",
-        help="simulated time of the default scene (default 1, --quick 0.1)",
+        help="simulated time of the Table II scene (default 1, --quick 0.1)",
     )
     p.add_argument(
         "--sizes-only",
         action="store_true",
         help="only the slab sizes: no JIT, start-up, default-scene or contention runs",
+    )
+    p.add_argument(
+        "--peers",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="also run LIGGGHTS and YADE on the same slab, back to back with "
+        "snowslide (benchmarks/peers.py; N = 48,000, --quick 1,500; a peer not "
+        "installed is skipped with one line); default: on unless --sizes-only",
     )
     p.add_argument(
         "--json",
@@ -215,8 +224,12 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
             results["jit_cold"] = in_subprocess("startup", {}, env=env)
         say("cached start-up")
         results["startup_cached"] = in_subprocess("startup", {})
-        say(f"default scene for {duration} s simulated")
+        say(f"Table II scene for {duration} s simulated")
         results["default_scene"] = in_subprocess("default", {"duration": duration})
+        thaw = 600.0 if args.quick else None  # [s] quick: the quiet start only
+        say("default scene (scenarios/default.toml), "
+            + (f"{thaw:g} s" if thaw else "the whole 8 h thaw"))  # fmt: skip
+        results["thaw_scene"] = in_subprocess("thaw", {"duration": thaw})
         # the default pack (short passes: the hard case), in calls of ~0.25 s
         steps = 2_000 if args.quick else 20_000
         say(f"contention: N = 1,500, {steps} steps, 1 thread and all cores beside "
@@ -225,6 +238,8 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
             "contention",
             {"n": 1_500, "steps": steps, "call_steps": 1_000, "repeat": repeat},
         )
+    if args.peers if args.peers is not None else not args.sizes_only:
+        results["peers"] = run_peers(args)
     for entry in results["sizes"]:
         if "breakdown" in entry:
             results["breakdown"] = entry.pop("breakdown")
@@ -238,6 +253,21 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
     results["meta"] = meta(args, started, load_before)
     results["targets"] = evaluate_targets(results)
     return results
+
+
+def run_peers(args: argparse.Namespace) -> dict[str, Any]:
+    """LIGGGHTS, YADE and snowslide on the peers' slab size, one after the
+    other (benchmarks/peers.py), at the largest thread count."""
+    import peers
+
+    n, steps, warm = (1_500, 100, 20) if args.quick else (48_000, 1000, 200)
+    threads = max(args.threads)
+    say(f"peers: LIGGGHTS, YADE and snowslide, N = {n:,}, {steps} steps, "
+        f"{threads} threads (load {load()})")  # fmt: skip
+    spec = argparse.Namespace(
+        n=n, steps=steps, warm=warm, threads=threads, rounds=1, timeout=600
+    )
+    return peers.run_all(spec)
 
 
 def meta(args, started: float, load_before) -> dict[str, Any]:

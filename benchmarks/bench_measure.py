@@ -33,6 +33,7 @@ SHAPES: dict[int, tuple[int, int, int]] = {
 }
 STEP_PASSES = ("pair_pass", "finish_pass")  # the passes of one step, in order
 BASELINE = Path(__file__).resolve().parent / "numpy_baseline.py"
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 class BenchError(RuntimeError):
@@ -326,8 +327,56 @@ def measure_startup(spec: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def measure_thaw_scene(spec: dict[str, Any]) -> dict[str, Any]:
+    """The default scene (scenarios/default.toml, the 8 h thaw of ``snowslide
+    run``) with ``snowslide.run``: its dynamic clock (the releases) against
+    real time, and its Verlet rebuilds' share of that clock's wall time (the
+    rebuild count times one build of its lists, timed on its start)."""
+    import numpy as np
+
+    from snowslide.config import Scenario
+    from snowslide.kernels.grid import build_neighbours
+    from snowslide.scene import build_scene
+    from snowslide.simulate import run
+
+    sc = Scenario.from_toml(SCENARIOS / "default.toml")
+    if spec.get("duration"):
+        sc = sc.with_overrides({"simulation.duration": spec["duration"]})
+    with tempfile.TemporaryDirectory(prefix="snowslide-bench-") as tmp:
+        summary = run(sc, out=Path(tmp) / "run")
+    m = build_scene(sc).model
+    x = build_scene(sc).state.x
+    empty = (np.zeros(m.n + 1, np.int64), np.zeros(0, np.int32), np.zeros((0, 3)))
+    build_neighbours(x, m.radius, m.skin, m.bonds.ptr, m.bonds.j, *empty)
+    reps = 50
+    start = time.perf_counter()
+    for _ in range(reps):
+        build_neighbours(x, m.radius, m.skin, m.bonds.ptr, m.bonds.j, *empty)
+    rebuild_s = (time.perf_counter() - start) / reps
+    clock, wall = summary["clock"], summary["clock_wall"]
+    rebuilds = summary["neighbour_rebuilds"]
+    return {
+        "particles": summary["particles"],
+        "steps": summary["steps"],
+        "dt": summary["dt"],
+        "sim_time": summary["sim_time"],
+        "dynamic_sim_s": clock["dynamic_s"],
+        "dynamic_wall_s": wall["dynamic_s"],
+        "slow_wall_s": wall["slow_s"],
+        "stepping_time": summary["stepping_time"],
+        "dynamic_realtime_factor": (
+            clock["dynamic_s"] / wall["dynamic_s"] if wall["dynamic_s"] > 0 else None
+        ),
+        "rebuilds": rebuilds,
+        "rebuild_s": rebuild_s,
+        "rebuild_share_of_stepping": rebuilds * rebuild_s / summary["stepping_time"],
+    }
+
+
 def measure_default_scene(spec: dict[str, Any]) -> dict[str, Any]:
-    """The default scenario for ``spec["duration"]`` s with ``snowslide.run``."""
+    """The paper's Table II scene (``Scenario()``, the library's default, and
+    scenarios/paper_table2.toml) for ``spec["duration"]`` s with
+    ``snowslide.run``."""
     from snowslide.config import Scenario
     from snowslide.simulate import run
 
@@ -392,6 +441,7 @@ WORKERS: dict[str, Callable[[dict[str, Any]], dict[str, Any]]] = {
     "size": measure_size,
     "startup": measure_startup,
     "default": measure_default_scene,
+    "thaw": measure_thaw_scene,
     "contention": measure_contention,
 }
 

@@ -80,13 +80,23 @@ def evaluate_targets(r: dict[str, Any]) -> list[dict[str, Any]]:
             "process: import, tiny scene, advance(0)",
         ),
         _target(
-            "default scene, x real time",
+            "Table II scene, x real time",
             1.0,
             r.get("default_scene", {}).get("realtime_factor"),
             True,
             "sim_time / stepping_time"
             + (f", {ds['sim_time']:.2f} s" if (ds := r.get("default_scene")) else ""),
         ),
+        _target(
+            "default thaw, dynamic clock x real time",
+            1.0,
+            r.get("thaw_scene", {}).get("dynamic_realtime_factor"),
+            True,
+            "releases: dynamic sim s / their wall s"
+            + (f", {th['dynamic_sim_s']:.1f} s" if (th := r.get("thaw_scene")) else ""),
+        ),
+        _peer_target(r, "liggghts", 1.5, "LIGGGHTS plain contact, same slab"),
+        _peer_target(r, "yade", 9.0, "YADE CohFrict bonds, same slab"),
         _target(
             "all cores / 1 thread, busy core",
             1.5,
@@ -95,6 +105,20 @@ def evaluate_targets(r: dict[str, Any]) -> list[dict[str, Any]]:
             "time ratio with a second process spinning on one core",
         ),
     ]
+
+
+def _peer_target(r: dict[str, Any], code: str, goal: float, note: str):
+    """snowslide's particle-steps/s over a peer's from the same run (n/a
+    without the peers, or with the peer skipped)."""
+    doc = r.get("peers") or {}
+    why = doc.get("skipped", {}).get(code)
+    ratio = doc.get("ratios", {}).get(code)
+    n = doc.get("n")
+    where = f"N = {n:,}, {doc.get('threads')} thr" if n else "no peers run"
+    return _target(
+        f"x {code} (p-steps/s ratio)", goal, ratio, True,
+        f"{note}; {where}" + (f"; skipped: {why}" if why else ""),
+    )  # fmt: skip
 
 
 # -- the report ----------------------------------------------------------------
@@ -222,6 +246,14 @@ def print_report(r: dict[str, Any]) -> None:
             f"all {c['cores']} cores {c['seconds_all_cores']:.2f} s "
             f"({c['ratio_all_over_1']:.2f}x)"
         )
+    if "peers" in r:
+        import peers
+
+        console.print("peers (benchmarks/peers.py, in this run):")
+        for code, why in r["peers"].get("skipped", {}).items():
+            console.print(f"  {code}: skipped: {why}")
+        if r["peers"].get("results"):
+            console.print(peers.format_table(r["peers"]), highlight=False)
     t3 = Table(title="targets")
     for col in ("target", "goal", "measured", "verdict", "note"):
         t3.add_column(col)
@@ -252,8 +284,19 @@ def _print_startup(console, r: dict[str, Any]) -> None:
         f"{sc['import_s']:.2f}, scene {sc['scene_s']:.2f}, kernels "
         f"{sc['jit_s']:.2f})"
     )
+    if "thaw_scene" in r:
+        th = r["thaw_scene"]
+        console.print(
+            f"default scene (thaw, {th['particles']} particles): "
+            f"{th['sim_time']:.0f} s simulated, the releases' dynamic clock "
+            f"{th['dynamic_sim_s']:.1f} s in {th['dynamic_wall_s']:.1f} s "
+            f"({_fmt(th['dynamic_realtime_factor'])}x real time), the slow clock "
+            f"{th['slow_wall_s']:.1f} s; {th['rebuilds']} rebuilds of "
+            f"{th['rebuild_s'] * 1e3:.2f} ms, {th['rebuild_share_of_stepping']:.0%} "
+            "of the stepping"
+        )
     console.print(
-        f"default scene: {ds['sim_time']:.2f} s simulated in "
+        f"Table II scene: {ds['sim_time']:.2f} s simulated in "
         f"{ds['stepping_time']:.2f} s stepping ({ds['steps']} steps of "
         f"{ds['dt']:.3g} s, {ds['particles']} particles): "
         f"{ds['realtime_factor']:.2f}x real time"

@@ -24,6 +24,7 @@ TOP_KEYS = {
     "jit_cold",
     "startup_cached",
     "default_scene",
+    "thaw_scene",
     "contention",
     "meta",
     "targets",
@@ -42,7 +43,7 @@ SIZE_KEYS = {
     "load_avg",
 }
 MEMORY_KEYS = {"arrays_bytes_per_particle", "peak_rss_bytes_per_particle"}
-TARGETS = 8
+TARGETS = 11
 
 
 def positive(x) -> bool:
@@ -96,6 +97,8 @@ def test_start_up_compile_and_default_scene_are_measured(bench):
     ds = bench["default_scene"]
     for key in ("sim_time", "stepping_time", "realtime_factor"):
         assert positive(ds[key]), key
+    th = bench["thaw_scene"]  # --quick: 600 s of the thaw's slow clock
+    assert th["sim_time"] == pytest.approx(600.0) and positive(th["rebuild_s"])
     bd = bench["breakdown"]
     assert bd["n"] == 6_000
     for t in ("1", "2"):

@@ -36,6 +36,10 @@ def _python(law):
     return getattr(law, "py_func", law)
 
 
+BOND_CONSTANTS = ("k_n", "eta_n", "limit", "cohesion")
+CHUNK_BONDS = 1 << 16  # bonds whose constants are evaluated at once
+
+
 def law_constants(model, density, moisture, refrozen=None) -> LawConstants:
     """The constants of a :class:`snowslide.model.Model` at this density
     [kg/m^3], moisture [-] and refrozen fraction [-] (each (N,); refrozen
@@ -51,13 +55,30 @@ def law_constants(model, density, moisture, refrozen=None) -> LawConstants:
     breaking force over k_ij L0, unless the model fixes it (a strain, not
     calibrated).
     """
+    b = model.bonds
+    out = {k: np.empty(b.n) for k in BOND_CONSTANTS}
+    for lo in range(0, b.n, CHUNK_BONDS):  # bounded temporaries (bench: peak RSS)
+        part = _bond_constants(model, slice(lo, min(b.n, lo + CHUNK_BONDS)),
+                               density, moisture, refrozen)  # fmt: skip
+        for k in BOND_CONSTANTS:
+            out[k][lo : lo + len(part[k])] = part[k]
+    r = model.radius
+    if model.adhesion_stress is None:
+        stress = paper_adhesion_stress(moisture)
+    else:
+        stress = np.full(len(r), float(model.adhesion_stress))
+    return LawConstants(**out, adhesion=adhesion_force(stress, r))
+
+
+def _bond_constants(model, sl: slice, density, moisture, refrozen) -> dict:
+    """k_n, eta_n, limit, cohesion of the bonds ``sl`` (law_constants)."""
     b, p, r, m = model.bonds, model.bond_law, model.radius, model.mass
-    i, j = b.i, b.j
-    nb = b.n
+    i, j = b.i[sl], b.j[sl]
+    nb = len(i)
     k_n = _python(bond_stiffness)(
         p.stiffness, density[i], density[j], moisture[i], moisture[j]
     )
-    k_n *= b.jitter
+    k_n *= b.jitter[sl]
     eta_n = _python(damping_coefficient)(p.damping_ratio, m[i], m[j], k_n)
     area = (r[i] + r[j]) ** 2
     rho = 0.5 * (density[i] + density[j])
@@ -78,21 +99,12 @@ def law_constants(model, density, moisture, refrozen=None) -> LawConstants:
     f_tension = p.tensile_scale * sigma_t * area * weaken
     # the lattice's calibration (physics.calibration): per-class share of the
     # tensile force, g(q) on the cohesion, q = F_t / F_a before them
+    classes = b.classes[sl]
     q = f_tension / np.maximum(cohesion, 1e-300)
-    cohesion = cohesion * cohesion_factor(q, b.classes, p.lattice)
+    cohesion = cohesion * cohesion_factor(q, classes, p.lattice)
     if p.elastic_limit is None:
-        f_tension = f_tension * tension_factor(b.classes, p.lattice)
-        limit = f_tension / (k_n * b.rest_length)
+        f_tension = f_tension * tension_factor(classes, p.lattice)
+        limit = f_tension / (k_n * b.rest_length[sl])
     else:
         limit = np.full(nb, float(p.elastic_limit))
-    if model.adhesion_stress is None:
-        stress = paper_adhesion_stress(moisture)
-    else:
-        stress = np.full(len(r), float(model.adhesion_stress))
-    return LawConstants(
-        k_n=k_n,
-        eta_n=eta_n,
-        limit=limit,
-        cohesion=cohesion,
-        adhesion=adhesion_force(stress, r),
-    )
+    return {"k_n": k_n, "eta_n": eta_n, "limit": limit, "cohesion": cohesion}
