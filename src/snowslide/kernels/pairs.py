@@ -10,6 +10,14 @@ so breaking never forces a Verlet rebuild; the Verlet rows hold only pairs
 that were never bonded. Every iteration writes its own particle's row and its
 own bonds' slots, so the result is the same for any thread count.
 
+The bond law runs in tiles of TILE bonds (:func:`bond_tile`): the bonds of a
+few consecutive particles are gathered into a small buffer, the law runs over
+the buffer in a loop LLVM vectorises (4 bonds per AVX2 instruction), and each
+particle then adds its bonds' forces from the tile in bond order, as the
+scalar path (:func:`own_bonds`) does. The tiles depend only on the chunks,
+which do not depend on the thread count. A chunk of few bonds (a small pack)
+and a particle owning more bonds than a tile holds take the scalar path.
+
 The pass reads its containers' fields once, before the parallel loop (see
 kernels.containers), and hands the arrays to the row helpers by keyword.
 """
@@ -26,7 +34,7 @@ from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.physics.bonds import BondSprings, BondStrength, bond_force
 from snowslide.physics.contact import ContactLaw, contact_force
-from snowslide.physics.kinematics import End
+from snowslide.physics.kinematics import End, PairForce
 from snowslide.physics.vector import add, row, scale, set_row
 
 
@@ -95,6 +103,138 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
     return Load(f, t)
 
 
+# Bonds per tile of the vectorised bond law: the tile's inputs and outputs
+# (TILE_IN + TILE_OUT rows of float64) stay in L1 (17 KB)
+TILE = 64
+TILE_IN = 22  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, L0, k_n, eta_n, limit,
+# F_a, u (3)
+TILE_OUT = 12  # force (3), couple (3), arm_a, arm_b, spring (3), acting
+MIN_TILED = 2 * TILE  # bonds of a chunk that pay for its tile's allocation
+
+
+@njit(**JIT, fastmath={"contract"})
+def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
+    """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``,
+    outputs ``out`` (1-D, row r of bond k at r * TILE + k). The loop reads and
+    writes only these two arrays, at constant row offsets, so LLVM vectorises
+    it (4 bonds per AVX2 instruction; it does not where the loop reads the
+    state's arrays: their aliasing with the stores cannot be checked). End a
+    is at the origin at rest: bond_force uses only b.x - a.x and b.v - a.v,
+    which the gather made, so the arithmetic is the scalar law's, bit for bit."""
+    T = TILE
+    sqrt_ratio = math.sqrt(shear_ratio)
+    for k in range(m):
+        a = End(
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            (buf[6 * T + k], buf[7 * T + k], buf[8 * T + k]),
+            buf[12 * T + k],
+            1.0,
+        )
+        e = End((buf[k], buf[T + k], buf[2 * T + k]),
+                (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]),
+                (buf[9 * T + k], buf[10 * T + k], buf[11 * T + k]), buf[13 * T + k],
+                1.0)  # fmt: skip
+        kn, en = buf[15 * T + k], buf[16 * T + k]
+        springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
+        strength = BondStrength(buf[17 * T + k], buf[18 * T + k], bond_friction)
+        u = (buf[19 * T + k], buf[20 * T + k], buf[21 * T + k])
+        res = bond_force(a, e, buf[14 * T + k], springs, strength, dt, u)
+        out[k], out[T + k], out[2 * T + k] = res.force
+        out[3 * T + k], out[4 * T + k], out[5 * T + k] = res.couple
+        out[6 * T + k] = res.arm_a
+        out[7 * T + k] = res.arm_b
+        out[8 * T + k], out[9 * T + k], out[10 * T + k] = res.spring
+        out[11 * T + k] = 1.0 if res.acting else 0.0
+
+
+@njit(**JIT_INLINE)
+def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length, k_n,
+                eta_n, limit, cohesion, shear):  # fmt: skip
+    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own. Each
+    bond's values are loaded before any is stored (the stores into ``buf``
+    could alias the state's arrays for all LLVM knows: loads after a store
+    would be made again), and i's once for all its bonds."""
+    T = TILE
+    b0 = bond_ptr[p0]
+    for ii in range(p0, p1):
+        i = np.uint64(ii)
+        xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
+        vi0, vi1, vi2 = v[i, 0], v[i, 1], v[i, 2]
+        wi0, wi1, wi2 = omega[i, 0], omega[i, 1], omega[i, 2]
+        ri = radius[i]
+        for q in range(bond_ptr[i], bond_ptr[i + 1]):
+            b = np.uint64(q)
+            j = np.uint64(bond_j[b])
+            dx0, dx1, dx2 = x[j, 0] - xi0, x[j, 1] - xi1, x[j, 2] - xi2
+            dv0, dv1, dv2 = v[j, 0] - vi0, v[j, 1] - vi1, v[j, 2] - vi2
+            wj0, wj1, wj2 = omega[j, 0], omega[j, 1], omega[j, 2]
+            rj = radius[j]
+            u0, u1, u2 = shear[b, 0], shear[b, 1], shear[b, 2]
+            l0, kn, en, lim, coh = (
+                rest_length[b],
+                k_n[b],
+                eta_n[b],
+                limit[b],
+                cohesion[b],
+            )
+            k = q - b0
+            buf[k] = dx0
+            buf[T + k] = dx1
+            buf[2 * T + k] = dx2
+            buf[3 * T + k] = dv0
+            buf[4 * T + k] = dv1
+            buf[5 * T + k] = dv2
+            buf[6 * T + k] = wi0
+            buf[7 * T + k] = wi1
+            buf[8 * T + k] = wi2
+            buf[9 * T + k] = wj0
+            buf[10 * T + k] = wj1
+            buf[11 * T + k] = wj2
+            buf[12 * T + k] = ri
+            buf[13 * T + k] = rj
+            buf[14 * T + k] = l0
+            buf[15 * T + k] = kn
+            buf[16 * T + k] = en
+            buf[17 * T + k] = lim
+            buf[18 * T + k] = coh
+            buf[19 * T + k] = u0
+            buf[20 * T + k] = u1
+            buf[21 * T + k] = u2
+
+
+@njit(**JIT_INLINE)
+def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
+               rest_length, contact, dt, shear, intact, force_j, torque_j):  # fmt: skip
+    """:func:`own_bonds` with each intact bond's law read from its tile
+    (``out``, bond q at q - b0): the same arithmetic in the same order."""
+    T = TILE
+    f, t = load.force, load.torque
+    for q in range(bond_ptr[i], bond_ptr[i + 1]):
+        b = np.uint64(q)
+        k = q - b0
+        if intact[b] and out[11 * T + k] != 0.0:  # the bond holds
+            force = (out[k], out[T + k], out[2 * T + k])
+            couple = (out[3 * T + k], out[4 * T + k], out[5 * T + k])
+            spring = (out[8 * T + k], out[9 * T + k], out[10 * T + k])
+            res = PairForce(True, force, couple, out[6 * T + k], out[7 * T + k], spring)
+        else:
+            e = _end(x, v, omega, radius, mass, np.uint64(bond_j[b]))
+            reach = min(rest_length[b], a.radius + e.radius)  # physics.contact
+            if intact[b]:  # broken now: from this step on the pair only touches
+                intact[b] = False
+                shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
+            res = contact_force(a, e, contact, dt, row(shear, b), reach)
+        set_row(shear, b, res.spring)
+        g0, g1, g2 = (np.float32(res.force[0]), np.float32(res.force[1]),
+                      np.float32(res.force[2]))  # fmt: skip
+        force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
+        f = add(f, (np.float64(g0), np.float64(g1), np.float64(g2)))
+        t = add(t, scale(res.arm_a, res.couple))
+        set_row(torque_j, b, scale(res.arm_b, res.couple))
+    return Load(f, t)
+
+
 @njit(**JIT, parallel=True, fastmath={"contract"})
 def pair_pass(model, params, laws, state, work):
     """Gravity, own bonds and Verlet contacts of every particle (pass 1).
@@ -141,20 +281,58 @@ def pair_pass(model, params, laws, state, work):
     n_chunks = chunk_count(x.shape[0])
     for c in prange(n_chunks):  # equal work: owned bonds + Verlet row + 1
         lo, hi = chunk(c, n_chunks, bond_ptr, nl_ptr, 1)
-        for ii in range(lo, hi):
-            i = np.uint64(ii)  # unsigned: no negative-index fix-up
-            a = _end(x, v, omega, radius, mass, i)
-            load = Load((0.0, 0.0, mass[i] * gz), (0.0, 0.0, 0.0))
-            load = own_bonds(
-                i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
-                bond_ptr=bond_ptr, bond_j=bond_j, rest_length=rest_length, k_n=k_n,
-                eta_n=eta_n, limit=limit, cohesion=cohesion, shear_ratio=shear_ratio,
-                bond_friction=bond_friction, contact=contact, dt=dt, shear=shear,
-                intact=intact, force_j=force_j, torque_j=torque_j,
-            )  # fmt: skip
-            load = verlet_contacts(
-                i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
-                nl_ptr=nl_ptr, nl_j=nl_j, contact=contact, dt=dt, nl_hist=nl_hist,
-            )  # fmt: skip
-            set_row(force, i, load.force)
-            set_row(torque, i, load.torque)
+        # a chunk of few bonds (a small pack) takes the scalar law: its tile's
+        # allocation would cost more than the tile saves
+        tiled = bond_ptr[hi] - bond_ptr[lo] >= MIN_TILED
+        tile = np.empty((TILE_IN + TILE_OUT) * TILE if tiled else 0)
+        buf = tile[: TILE_IN * TILE]
+        out = tile[TILE_IN * TILE :]
+        p0 = lo
+        while p0 < hi:
+            b0 = bond_ptr[p0]
+            p1 = p0 + 1  # one particle, by the scalar law, unless a tile is filled:
+            if tiled and bond_ptr[p1] - b0 <= TILE:  # with the particles whose bonds
+                while p1 < hi and bond_ptr[p1 + 1] - b0 <= TILE:  # fit in it
+                    p1 += 1
+                gather_tile(
+                    p0, p1, buf, x=x, v=v, omega=omega, radius=radius,
+                    bond_ptr=bond_ptr, bond_j=bond_j, rest_length=rest_length,
+                    k_n=k_n, eta_n=eta_n, limit=limit, cohesion=cohesion, shear=shear,
+                )  # fmt: skip
+                bond_tile(buf, out, bond_ptr[p1] - b0, shear_ratio, bond_friction, dt)
+                for ii in range(p0, p1):
+                    i = np.uint64(ii)  # unsigned: no negative-index fix-up
+                    a = _end(x, v, omega, radius, mass, i)
+                    load = Load((0.0, 0.0, mass[i] * gz), (0.0, 0.0, 0.0))
+                    load = tile_bonds(
+                        i, a, load, b0, out, x=x, v=v, omega=omega, radius=radius,
+                        mass=mass, bond_ptr=bond_ptr, bond_j=bond_j,
+                        rest_length=rest_length, contact=contact, dt=dt, shear=shear,
+                        intact=intact, force_j=force_j, torque_j=torque_j,
+                    )  # fmt: skip
+                    load = verlet_contacts(
+                        i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
+                        nl_ptr=nl_ptr, nl_j=nl_j, contact=contact, dt=dt,
+                        nl_hist=nl_hist,
+                    )  # fmt: skip
+                    set_row(force, i, load.force)
+                    set_row(torque, i, load.torque)
+            else:
+                i = np.uint64(p0)
+                a = _end(x, v, omega, radius, mass, i)
+                load = Load((0.0, 0.0, mass[i] * gz), (0.0, 0.0, 0.0))
+                load = own_bonds(
+                    i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
+                    bond_ptr=bond_ptr, bond_j=bond_j, rest_length=rest_length,
+                    k_n=k_n, eta_n=eta_n, limit=limit, cohesion=cohesion,
+                    shear_ratio=shear_ratio, bond_friction=bond_friction,
+                    contact=contact, dt=dt, shear=shear, intact=intact,
+                    force_j=force_j, torque_j=torque_j,
+                )  # fmt: skip
+                load = verlet_contacts(
+                    i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
+                    nl_ptr=nl_ptr, nl_j=nl_j, contact=contact, dt=dt, nl_hist=nl_hist,
+                )  # fmt: skip
+                set_row(force, i, load.force)
+                set_row(torque, i, load.torque)
+            p0 = p1

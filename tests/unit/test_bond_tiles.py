@@ -1,0 +1,135 @@
+"""The bond law in tiles (kernels.pairs.bond_tile, vectorised) against the
+scalar law it calls (physics.bonds.bond_force), and the scalar path of a
+particle that owns more bonds than a tile holds.
+
+The tiled pass gives the scalar pass's bits on the benchmark slab and on
+violently broken blocks (checked when it was written), but not always: in
+the default thaw scene one pair's force came out 1 ulp apart at its first
+release (compiled code may fuse a * b + c differently where the law is
+inlined into a larger loop). The tests hold it to rounding: 1e-13 relative.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from snowslide.config import Scenario
+from snowslide.kernels.chunks import chunk, chunk_count
+from snowslide.kernels.pairs import MIN_TILED, TILE, TILE_IN, TILE_OUT, bond_tile
+from snowslide.physics.bonds import BondSprings, BondStrength, bond_force
+from snowslide.physics.kinematics import End
+from snowslide.scene.custom import custom_scene
+from snowslide.simulate import Engine
+
+RTOL = 1e-13  # rounding of ~100 operations, each to 1.1e-16
+
+
+def _inputs(rng, m):
+    T = TILE
+    buf = np.zeros(TILE_IN * T)
+    d = rng.normal(0.0, 0.06, (3, m))
+    buf[0 : 3 * T].reshape(3, T)[:, :m] = d
+    buf[3 * T : 6 * T].reshape(3, T)[:, :m] = rng.normal(0.0, 0.5, (3, m))
+    buf[6 * T : 12 * T].reshape(6, T)[:, :m] = rng.normal(0.0, 3.0, (6, m))
+    buf[12 * T : 14 * T] = 0.03
+    buf[14 * T : 15 * T][:m] = np.linalg.norm(d, axis=0) * rng.uniform(0.95, 1.05, m)
+    buf[15 * T : 16 * T] = 1e4
+    buf[16 * T : 17 * T] = 2.0
+    buf[17 * T : 18 * T] = rng.uniform(0.001, 0.2, T)  # some break, some hold
+    buf[18 * T : 19 * T] = rng.uniform(0.1, 10.0, T)
+    u = rng.normal(0.0, 3e-4, (3, m))  # large turns too: both branches of the turn
+    u[:, rng.uniform(size=m) < 0.1] = 0.0
+    buf[19 * T : 22 * T].reshape(3, T)[:, :m] = u
+    return buf
+
+
+def _scalar(buf, k, dt=1e-4):
+    T = TILE
+    col = buf.reshape(TILE_IN, T)[:, k]
+    a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), tuple(col[6:9]), col[12], 1.0)
+    e = End(tuple(col[0:3]), tuple(col[3:6]), tuple(col[9:12]), col[13], 1.0)
+    springs = BondSprings(col[15], 0.5 * col[15], col[16], np.sqrt(0.5) * col[16])
+    res = bond_force(a, e, col[14], springs, BondStrength(col[17], col[18], 0.3), dt,
+                     tuple(col[19:22]))  # fmt: skip
+    return res
+
+
+def test_a_tile_is_the_scalar_law_to_rounding():
+    rng = np.random.default_rng(5)
+    held = broke = 0
+    for m in (TILE, TILE - 3, 1):  # the vector body and its scalar remainder
+        buf = _inputs(rng, m)
+        out = np.zeros(TILE_OUT * TILE)
+        bond_tile(buf, out, m, 0.5, 0.3, 1e-4)
+        o = out.reshape(TILE_OUT, TILE)
+        for k in range(m):
+            res = _scalar(buf, k)
+            assert o[11, k] == (1.0 if res.acting else 0.0)
+            held, broke = held + res.acting, broke + (not res.acting)
+            want = np.concatenate([res.force, res.couple, [res.arm_a, res.arm_b],
+                                   res.spring])  # fmt: skip
+            scale = np.abs(want).max() + 1e-300
+            np.testing.assert_allclose(o[:11, k], want, rtol=RTOL, atol=RTOL * scale)
+    assert held > 20 and broke > 20  # both outcomes were tested
+
+
+def _hub_scene(hub_first: bool):
+    """A particle of 5 r with 80 of radius r on its surface, bonded to it,
+    numbered first, and a bonded cube of 23^3 (enough bonds per chunk for
+    the tiles: kernels.pairs.MIN_TILED) far away."""
+    # no random spread of k: a bond's spring does not depend on the numbering
+    sc = Scenario().with_overrides({"bonds.stiffness": 1.0e4, "bonds.randomness": 0.0})
+    r, big = 0.03, 0.15
+    rng = np.random.default_rng(2)
+    dirs = rng.normal(size=(80, 3))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    shell = (big + r) * dirs * 0.99 + [0.0, 20.0, 50.0]
+    hub = np.concatenate([[[0.0, 20.0, 50.0]], shell])
+    order = np.arange(81) if hub_first else np.r_[1:81, 0]
+    g = np.stack(np.meshgrid(*(np.arange(23),) * 3, indexing="ij"), -1).reshape(-1, 3)
+    cube = 1.98 * r * g + [5.0, 20.0, 50.0]
+    x = np.concatenate([hub[order], cube])
+    radius = np.concatenate([np.r_[big, np.full(80, r)][order], np.full(len(cube), r)])
+    v = rng.normal(0.0, 0.2, x.shape)
+    v[:81] = v[:81][order]  # each particle its own velocity, however numbered
+    scene = custom_scene(sc, x, v=v, radius=radius, density=300.0)
+    return Engine(scene.model, scene.state, 1e-4), order
+
+
+def _tiled(eng, particles):
+    """Whether the chunks of pass 1 that hold these particles use tiles."""
+    ptr, nl_ptr = eng.model.bonds.ptr, eng.state.nl_ptr
+    n_chunks = chunk_count(len(ptr) - 1)
+    out = []
+    for c in range(n_chunks):
+        lo, hi = chunk(c, n_chunks, ptr, nl_ptr, 1)
+        if any(lo <= p < hi for p in particles):
+            out.append(ptr[hi] - ptr[lo] >= MIN_TILED)
+    return out
+
+
+def test_a_particle_with_more_bonds_than_a_tile_takes_the_scalar_law():
+    """Hub first: it owns its 80 bonds (> TILE), the scalar path, and the
+    shell's bonds among themselves go through tiles. Hub last: every bond
+    of the hub is owned by a shell particle, through tiles. One step gives
+    the same kicks to the rounding of the far ends' float32 slots (6e-8 of
+    a bond's force: which end is far flips with the numbering)."""
+    kicks = {}
+    for hub_first in (True, False):
+        eng, order = _hub_scene(hub_first)
+        ptr = eng.model.bonds.ptr
+        hub = 0 if hub_first else 80
+        assert all(_tiled(eng, [hub, 1 - hub // 80]))  # tiles around the hub
+        if hub_first:
+            assert ptr[1] - ptr[0] > TILE
+        v0, w0 = eng.state.v.copy(), eng.state.omega.copy()
+        eng.advance(1)  # the kick of one step: the whole force and torque
+        back = np.argsort(order)
+        kicks[hub_first] = (
+            (eng.state.v - v0)[:81][back],
+            (eng.state.omega - w0)[:81][back],
+        )
+    g_kick = 9.81 * 1e-4
+    for a, b in zip(kicks[True], kicks[False], strict=True):
+        assert np.abs(a).max() > 10 * g_kick  # the bonds act: not gravity alone
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-6 * np.abs(a).max())
