@@ -20,7 +20,7 @@ Each container is built from the Python-side objects by field name
 from __future__ import annotations
 
 import numpy as np
-from numba import types
+from numba import njit, types
 from numba.experimental import structref
 
 
@@ -88,6 +88,44 @@ globals().update(
     {cls.__name__: cls for cls in (KModelType, KParamsType, KLawsType, KStateType)}
 )
 globals()["KWorkType"] = KWorkType
+
+
+# Constructors in compiled code, cached. numba's proxy compiles one lazily in
+# each process, uncached (StructRefProxy.__new__): 0.2-0.4 s a container, most
+# of a cached start-up. Each proxy takes its own from here instead.
+@njit(cache=True)
+def _new_model(*args):
+    return KModel(*args)
+
+
+@njit(cache=True)
+def _new_params(*args):
+    return KParams(*args)
+
+
+@njit(cache=True)
+def _new_laws(*args):
+    return KLaws(*args)
+
+
+@njit(cache=True)
+def _new_state(*args):
+    return KState(*args)
+
+
+@njit(cache=True)
+def _new_work(*args):
+    return KWork(*args)
+
+
+for _proxy, _ctor in (
+    (KModel, _new_model),
+    (KParams, _new_params),
+    (KLaws, _new_laws),
+    (KState, _new_state),
+    (KWork, _new_work),
+):
+    _proxy._StructRefProxy__numba_ctor = _ctor  # the attribute __new__ reads
 
 
 def kernel_model(model, guards_hold: bool = False) -> KModel:

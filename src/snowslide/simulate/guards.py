@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from snowslide import analysis
 from snowslide.errors import RunError
 from snowslide.model import Model
 from snowslide.state import State
@@ -32,13 +33,19 @@ def check_step_count(steps: int, n: int, dt: float, duration: float, max_steps: 
 
 
 def energy_budget(model: Model, state: State) -> float:
-    """Kinetic energy no stable run can exceed: 2x the potential energy to the ground.
+    """Kinetic energy no stable run can exceed from this state: 2x its kinetic
+    energy and its potential energy to the ground.
 
-    All energy comes from gravity (bonds start at rest length), so kinetic
-    energy above the pack's whole drop to z = 0 means the integrator made it.
+    All energy comes from gravity and the motion the state already has (bonds
+    start at rest length), and contacts only dissipate, so kinetic energy
+    above the pack's whole drop to z = 0 plus what it moves with now means
+    the integrator made it. At a start at rest that is the drop alone; a
+    resumed run, already falling, keeps its kinetic energy in the budget.
     """
     height = np.maximum(state.x[:, 2], model.radius)
-    return 2.0 * float(np.sum(model.mass * model.gravity * height)) + 1e-9
+    potential = float(np.sum(model.mass * model.gravity * height))
+    kinetic = analysis.kinetic_energy(model.mass, state.v, model.inertia, state.omega)
+    return 2.0 * (potential + kinetic) + 1e-9
 
 
 def instability_message(
