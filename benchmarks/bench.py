@@ -261,11 +261,12 @@ def run_peers(args: argparse.Namespace) -> dict[str, Any]:
     import peers
 
     n, steps, warm = (1_500, 100, 20) if args.quick else (48_000, 1000, 200)
+    rounds = 1 if args.quick else 2  # alternating, the best of each: less noise
     threads = max(args.threads)
     say(f"peers: LIGGGHTS, YADE and snowslide, N = {n:,}, {steps} steps, "
         f"{threads} threads (load {load()})")  # fmt: skip
     spec = argparse.Namespace(
-        n=n, steps=steps, warm=warm, threads=threads, rounds=1, timeout=600
+        n=n, steps=steps, warm=warm, threads=threads, rounds=rounds, timeout=600
     )
     return peers.run_all(spec)
 
