@@ -344,8 +344,8 @@ def measure_thaw_scene(spec: dict[str, Any]) -> dict[str, Any]:
         sc = sc.with_overrides({"simulation.duration": spec["duration"]})
     with tempfile.TemporaryDirectory(prefix="snowslide-bench-") as tmp:
         summary = run(sc, out=Path(tmp) / "run")
-    m = build_scene(sc).model
-    x = build_scene(sc).state.x
+    start = build_scene(sc)
+    m, x = start.model, start.state.x
     empty = (np.zeros(m.n + 1, np.int64), np.zeros(0, np.int32), np.zeros((0, 3)))
     build_neighbours(x, m.radius, m.skin, m.bonds.ptr, m.bonds.j, *empty)
     reps = 50

@@ -1,4 +1,5 @@
-"""The rebuild test by fragments: a block that moves as one never rebuilds.
+"""The rebuild test by groups that move together: a block far from other snow
+may move far between Verlet builds.
 
 The Verlet lists (kernels.grid) hold every unbonded pair within
 r_i + r_j + skin at the last build; a pair left out had a clearance

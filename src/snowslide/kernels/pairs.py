@@ -49,13 +49,29 @@ Load = namedtuple("Load", ["force", "torque"])
 
 
 @njit(**JIT_INLINE)
+def take_pair(b, res, load, shear, force_j, torque_j):
+    """Bond b's pair force ``res`` (:data:`PairForce`) on its owner: the new
+    spring to its slot, the far end's force and torque to its slots, and
+    ``load`` (:data:`Load`) plus the owner's share. The far end's force
+    crosses to pass 2 in float32: the owner takes the same rounded value, so
+    the pair's forces stay exactly opposite."""
+    set_row(shear, b, res.spring)
+    g0, g1, g2 = (np.float32(res.force[0]), np.float32(res.force[1]),
+                  np.float32(res.force[2]))  # fmt: skip
+    force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
+    f = add(load.force, (np.float64(g0), np.float64(g1), np.float64(g2)))
+    t = add(load.torque, scale(res.arm_a, res.couple))
+    set_row(torque_j, b, scale(res.arm_b, res.couple))
+    return Load(f, t)
+
+
+@njit(**JIT_INLINE)
 def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_length,
               k_n, eta_n, limit, cohesion, shear_ratio, bond_friction, contact, dt,
               shear, intact, force_j, torque_j):  # fmt: skip
     """``load`` (:data:`Load`) plus the bonds particle i (End ``a``) owns;
     their far ends' force and torque go to the bonds' slots (force_j,
     torque_j, float32). A broken bond's pair meets through ``contact``."""
-    f, t = load.force, load.torque
     sqrt_ratio = math.sqrt(shear_ratio)  # eta_s / eta_n
     for q in range(bond_ptr[i], bond_ptr[i + 1]):
         b = np.uint64(q)  # unsigned indices skip the negative-index fix-up
@@ -72,16 +88,8 @@ def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_leng
                 res = contact_force(a, e, contact, dt, row(shear, b), reach)
         else:
             res = contact_force(a, e, contact, dt, row(shear, b), reach)
-        set_row(shear, b, res.spring)
-        # the far end's force crosses to pass 2 in float32: i takes the same
-        # rounded value, so the pair's forces stay exactly opposite
-        g0, g1, g2 = (np.float32(res.force[0]), np.float32(res.force[1]),
-                      np.float32(res.force[2]))  # fmt: skip
-        force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
-        f = add(f, (np.float64(g0), np.float64(g1), np.float64(g2)))
-        t = add(t, scale(res.arm_a, res.couple))
-        set_row(torque_j, b, scale(res.arm_b, res.couple))
-    return Load(f, t)
+        load = take_pair(b, res, load, shear, force_j, torque_j)
+    return load
 
 
 @njit(**JIT_INLINE)
@@ -209,7 +217,6 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
     """:func:`own_bonds` with each intact bond's law read from its tile
     (``out``, bond q at q - b0): the same arithmetic in the same order."""
     T = TILE
-    f, t = load.force, load.torque
     for q in range(bond_ptr[i], bond_ptr[i + 1]):
         b = np.uint64(q)
         k = q - b0
@@ -225,14 +232,8 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
                 intact[b] = False
                 shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
             res = contact_force(a, e, contact, dt, row(shear, b), reach)
-        set_row(shear, b, res.spring)
-        g0, g1, g2 = (np.float32(res.force[0]), np.float32(res.force[1]),
-                      np.float32(res.force[2]))  # fmt: skip
-        force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
-        f = add(f, (np.float64(g0), np.float64(g1), np.float64(g2)))
-        t = add(t, scale(res.arm_a, res.couple))
-        set_row(torque_j, b, scale(res.arm_b, res.couple))
-    return Load(f, t)
+        load = take_pair(b, res, load, shear, force_j, torque_j)
+    return load
 
 
 @njit(**JIT, parallel=True, fastmath={"contract"})

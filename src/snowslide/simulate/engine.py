@@ -12,8 +12,6 @@ import numpy as np
 
 from snowslide import analysis
 from snowslide.kernels import containers as kc
-from snowslide.kernels.grid import build_neighbours
-from snowslide.kernels.groups import build_groups
 from snowslide.kernels.step import advance, rebuild_now
 from snowslide.model import Model
 from snowslide.physics.constants import LawConstants, law_constants
@@ -51,25 +49,13 @@ class Engine:
         else:
             self.constants = constants
             self._klaws = kc.kernel_laws(constants)
-        empty = np.zeros(model.n + 1, dtype=np.int64)
-        state.nl_ptr, state.nl_j, state.nl_hist = build_neighbours(
-            state.x,
-            model.radius,
-            model.skin,
-            model.bonds.ptr,
-            model.bonds.j,
-            empty,
-            np.zeros(0, dtype=np.int32),
-            np.zeros((0, 3)),
-        )
-        # the rebuild test's references for these lists (a resumed run puts
-        # back its own with the rest of its state)
-        state.nl_group, state.nl_reach2 = build_groups(
-            state.x, state.v, model.radius, model.skin, self.dt, model.bonds.ptr,
-            model.bonds.j, state.intact, state.nl_ptr, state.nl_j,
-        )  # fmt: skip
-        state.x_ref[:] = state.x
-        state.shift[:] = 0.0
+        # lists for the state's positions, from scratch (no springs carried
+        # over), with the rebuild test's references (a resumed run puts back
+        # its own with the rest of its state)
+        state.nl_ptr = np.zeros(model.n + 1, dtype=np.int64)
+        state.nl_j = np.zeros(0, dtype=np.int32)
+        state.nl_hist = np.zeros((0, 3))
+        self.rebuild_lists()
 
     @classmethod
     def from_scene(cls, scene: Scene, dt: float) -> Engine:
