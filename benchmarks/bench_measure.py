@@ -87,6 +87,42 @@ def slab_engine(n: int):
     return Engine.from_scene(build_scene(slab_scenario(*slab_shape(n))), DT)
 
 
+def _proc_status(key: str) -> int | None:
+    """A size field of /proc/self/status [bytes] (Linux), else None."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith(key + ":"):
+                    return int(line.split()[1]) * KB
+    except OSError:
+        return None
+    return None
+
+
+def _reset_peak_rss() -> int:
+    """Start a new peak of this process's resident set here; its size now.
+
+    On Linux the peak (VmHWM) is reset to the present resident set (writing 5
+    to /proc/self/clear_refs), so a peak set earlier (the kernels' compile,
+    hundreds of MB) cannot hide the slab's. Elsewhere the process's peak so
+    far (ru_maxrss), which only a larger peak can pass."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        now = _proc_status("VmRSS")
+        if now is not None:
+            return now
+    except OSError:
+        pass
+    return _max_rss()
+
+
+def _peak_rss() -> int:
+    """Peak resident set since :func:`_reset_peak_rss` [bytes]."""
+    hwm = _proc_status("VmHWM")
+    return hwm if hwm is not None else _max_rss()
+
+
 def _max_rss() -> int:
     """Peak resident set of this process so far [bytes]."""
     import resource
@@ -151,7 +187,7 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
 
     n_req, steps, threads = spec["n"], spec["steps"], spec["threads"]
     slab_engine(12).advance(2)  # load (or compile) every kernel first
-    peak0 = _max_rss()
+    peak0 = _reset_peak_rss()
     load = os.getloadavg()
     t0 = time.perf_counter()
     engine = slab_engine(n_req)
@@ -165,7 +201,7 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
     warm = min(steps, 3)
     engine.advance(warm)  # thread pool up, caches warm
     _passes(engine)["build_neighbours"]()  # the peak below includes one rebuild
-    peak1 = _max_rss()
+    peak1 = _peak_rss()
     snap = Snapshot(engine)
     runs: dict[str, dict[str, Any]] = {}
     finals: dict[int, Any] = {}
@@ -194,6 +230,7 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
                 }
             finals.setdefault(t, engine.state.x.copy())
     first = finals[usable[0]]
+    peak = (peak1 - peak0) / n if peak1 > peak0 else None
     out: dict[str, Any] = {
         "n": n,
         "shape": list(slab_shape(n_req)),
@@ -214,7 +251,8 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
                 k: a.nbytes / n
                 for k, a in sorted(arrays.items(), key=lambda kv: -kv[1].nbytes)
             },
-            "peak_rss_bytes_per_particle": (peak1 - peak0) / n,
+            # None: an earlier peak of the process covered the slab's (no /proc)
+            "peak_rss_bytes_per_particle": peak,
         },
     }
     if spec.get("breakdown"):
@@ -447,6 +485,9 @@ WORKERS: dict[str, Callable[[dict[str, Any]], dict[str, Any]]] = {
 
 
 def worker_main(argv: Sequence[str]) -> int:
+    from snowslide._malloc import map_large_arrays
+
+    map_large_arrays()  # as the command line does (snowslide.cli.main)
     kind, spec = argv[0], json.loads(argv[1])
     try:
         result = WORKERS[kind](spec)

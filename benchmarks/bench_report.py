@@ -197,7 +197,7 @@ def print_report(r: dict[str, Any]) -> None:
             *[f"{ratio[str(t)]:.1f}x" if str(t) in ratio else "-" for t in threads],
             f"{dev:.1e}" if dev is not None else "-",
             f"{mem['arrays_bytes_per_particle']:.0f}",
-            f"{mem['peak_rss_bytes_per_particle']:.0f}",
+            _fmt(mem["peak_rss_bytes_per_particle"]),
         )
     console.print(table)
     bd = r.get("breakdown")

@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from snowslide._malloc import map_large_arrays
 from snowslide.errors import Interrupted, RunError, ScenarioError
 
 if TYPE_CHECKING:  # the schema (pydantic) loads only when a command needs it
@@ -131,6 +132,7 @@ _EXTENSION_MODULES = (
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    map_large_arrays()  # freed arrays go back to the system (snowslide._malloc)
     if argv[:1] == ["bench"]:  # every further argument is the benchmark's own
         from snowslide.bench import run_benchmarks
 

@@ -80,10 +80,10 @@ def test_every_size_has_positive_finite_figures(bench):
         assert MEMORY_KEYS <= set(s["memory"])
         mem = s["memory"]
         assert positive(mem["arrays_bytes_per_particle"])
-        # the peak-RSS growth may be 0 for a small N: the process's earlier peak
-        # (imports, compile) can already cover it
+        # the peak is reset after the kernels load (Linux), so an earlier peak
+        # (the compile's) cannot hide the slab's: at least its arrays are touched
         peak = mem["peak_rss_bytes_per_particle"]
-        assert math.isfinite(peak) and peak >= 0.0
+        assert math.isfinite(peak) and peak >= 0.5 * mem["arrays_bytes_per_particle"]
         assert positive(s["numpy"]["particle_steps_per_s"])
         assert all(positive(r) for r in s["numpy"]["ratio"].values())
         assert s["numpy"]["max_abs_deviation_m"] < 1e-9  # the same trajectory

@@ -39,6 +39,12 @@ def test_the_slabs_are_measured(smoke):
         assert s["identical_across_threads"]
         for run in s["threads"].values():
             assert positive(run["particle_steps_per_s"])
+        # the peak resident set is the slab's own (reset after the kernels
+        # load): it holds at least half the engine's arrays (some pages of
+        # np.empty scratch may be untouched), never a compile's earlier peak
+        mem = s["memory"]
+        peak = mem["peak_rss_bytes_per_particle"]
+        assert peak >= 0.5 * mem["arrays_bytes_per_particle"]
 
 
 def test_the_peers_run_or_are_skipped_with_a_line(smoke):
