@@ -159,12 +159,32 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
 @njit(**JIT_INLINE)
 def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length, k_n,
                 eta_n, limit, cohesion, shear):  # fmt: skip
-    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own. Each
-    bond's values are loaded before any is stored (the stores into ``buf``
-    could alias the state's arrays for all LLVM knows: loads after a store
-    would be made again), and i's once for all its bonds."""
+    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own. The
+    bonds' own values (L0, constants, spring) are contiguous: each row is
+    copied in a loop of its own (LLVM copies them in blocks, ~4 % of pass 1
+    on the 48,000 slab). Then each bond's far-end values are loaded before
+    any is stored (the stores into ``buf`` could alias the state's arrays for
+    all LLVM knows: loads after a store would be made again), and i's once
+    for all its bonds."""
     T = TILE
-    b0 = bond_ptr[p0]
+    b0, b1 = bond_ptr[p0], bond_ptr[p1]
+    m = b1 - b0
+    for k in range(m):  # the bonds' own values: contiguous, copied as blocks
+        buf[14 * T + k] = rest_length[b0 + k]
+    for k in range(m):
+        buf[15 * T + k] = k_n[b0 + k]
+    for k in range(m):
+        buf[16 * T + k] = eta_n[b0 + k]
+    for k in range(m):
+        buf[17 * T + k] = limit[b0 + k]
+    for k in range(m):
+        buf[18 * T + k] = cohesion[b0 + k]
+    for k in range(m):
+        b = np.uint64(b0 + k)
+        u0, u1, u2 = shear[b, 0], shear[b, 1], shear[b, 2]
+        buf[19 * T + k] = u0
+        buf[20 * T + k] = u1
+        buf[21 * T + k] = u2
     for ii in range(p0, p1):
         i = np.uint64(ii)
         xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
@@ -178,14 +198,6 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
             dv0, dv1, dv2 = v[j, 0] - vi0, v[j, 1] - vi1, v[j, 2] - vi2
             wj0, wj1, wj2 = omega[j, 0], omega[j, 1], omega[j, 2]
             rj = radius[j]
-            u0, u1, u2 = shear[b, 0], shear[b, 1], shear[b, 2]
-            l0, kn, en, lim, coh = (
-                rest_length[b],
-                k_n[b],
-                eta_n[b],
-                limit[b],
-                cohesion[b],
-            )
             k = q - b0
             buf[k] = dx0
             buf[T + k] = dx1
@@ -201,14 +213,6 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
             buf[11 * T + k] = wj2
             buf[12 * T + k] = ri
             buf[13 * T + k] = rj
-            buf[14 * T + k] = l0
-            buf[15 * T + k] = kn
-            buf[16 * T + k] = en
-            buf[17 * T + k] = lim
-            buf[18 * T + k] = coh
-            buf[19 * T + k] = u0
-            buf[20 * T + k] = u1
-            buf[21 * T + k] = u2
 
 
 @njit(**JIT_INLINE)
