@@ -10,6 +10,14 @@ The pack starts settled, as a run does (simulate.settle): from unloaded
 bonds, the first swing of a weak deep pack (150 kg/m^3, r >= 3 cm) overshoots
 its static load and breaks a bond at any dt, down to 0.1 of the limit -- the
 sudden load, not the step.
+
+A bond that the settled pack's own weight already loads past its strength
+(the settle holds every bond) breaks at the first step, at any dt: gravity
+breaks it, not the step. In the whole matrix that happens once: the bottom
+eave-side corner bond of a wet, light, coarse pack (150 kg/m^3, 15 % water,
+r = 5 cm, hcp) settles at 1.22 x its tensile limit. So the test is that the
+automatic step breaks exactly the bonds the static load overloads: none in
+every other pack.
 """
 
 from __future__ import annotations
@@ -18,9 +26,11 @@ import itertools
 import math
 
 import numba
+import numpy as np
 import pytest
 
 from snowslide.config import Scenario
+from snowslide.physics.bonds import breaks_in_tension
 from snowslide.scene import build_scene
 from snowslide.simulate import Engine
 from snowslide.simulate.settle import settle
@@ -46,18 +56,37 @@ def still_pack(density, moisture, lattice="hcp", radius=0.03, damping=0.6):
     return build_scene(sc)
 
 
-def bonds_lost(scene) -> int:
-    """Bonds broken in DURATION from the settled pack (as a run starts)."""
+def overloaded(engine) -> set[int]:
+    """Bonds the pack's present static state loads past their strength: the
+    law's own tests (physics.bonds) on the springs alone, as the kernels
+    apply them (tension; Eq. 5 on k_s |u| against F_a + lambda F_n_c)."""
+    b, st, laws, law = (
+        engine.model.bonds,
+        engine.state,
+        engine.constants,
+        engine.model.bond_law,
+    )
+    stretch = np.linalg.norm(st.x[b.j] - st.x[b.i], axis=1) - st.bond_rest
+    tension = breaks_in_tension.py_func(stretch, st.bond_rest, laws.limit)
+    shear = law.shear_ratio * laws.k_n * np.linalg.norm(st.shear, axis=1)
+    cap = laws.cohesion + law.friction * np.maximum(-laws.k_n * stretch, 0.0)
+    return set(np.flatnonzero(st.intact & (tension | (shear > cap))).tolist())
+
+
+def bonds_lost(scene) -> tuple[set[int], set[int]]:
+    """The bonds broken in DURATION from the settled pack (as a run starts),
+    and those its settled static state already overloaded."""
     dt = auto_dt(scene, scene.scenario.simulation.dt_safety)
     before = numba.get_num_threads()
     numba.set_num_threads(1)  # 144 particles: faster on one thread
     try:
         assert not settle(scene.model, scene.state, dt).slid
         engine = Engine.from_scene(scene, dt)
+        static = overloaded(engine)
         assert engine.advance(round(DURATION / dt)) == 0
     finally:
         numba.set_num_threads(before)
-    return int((~engine.state.intact).sum())
+    return set(np.flatnonzero(~engine.state.intact).tolist()), static
 
 
 # the issue's cases and a spread of the matrix; the whole matrix: -m slow
@@ -77,7 +106,18 @@ CASES = [
 def test_a_still_pack_keeps_every_bond_at_the_auto_dt(
     density, moisture, lattice, radius, damping
 ):
-    assert bonds_lost(still_pack(density, moisture, lattice, radius, damping)) == 0
+    lost, static = bonds_lost(still_pack(density, moisture, lattice, radius, damping))
+    assert lost == static == set()
+
+
+def test_a_bond_the_static_load_overloads_breaks_and_no_other():
+    """The one pack of the matrix whose settled weight overloads a bond (the
+    bottom corner bond at the eave, at 1.22 x its tensile limit): that bond
+    breaks at once, at any damping, and the step breaks no other."""
+    for damping in (0.0, 1.0):
+        lost, static = bonds_lost(still_pack(150.0, 0.15, "hcp", 0.05, damping))
+        assert len(static) == 1
+        assert lost == static
 
 
 FULL = list(
@@ -96,7 +136,8 @@ FULL = list(
 def test_the_whole_matrix_of_still_packs_keeps_every_bond(
     density, moisture, lattice, radius, damping
 ):
-    assert bonds_lost(still_pack(density, moisture, lattice, radius, damping)) == 0
+    lost, static = bonds_lost(still_pack(density, moisture, lattice, radius, damping))
+    assert lost == static
 
 
 @pytest.mark.parametrize("zeta", [0.0, 0.3, 0.6, 1.0, 2.0])
