@@ -101,7 +101,7 @@ def _hub_scene(hub_first: bool):
 def _tiled(eng, particles):
     """Whether the chunks of pass 1 that hold these particles use tiles."""
     ptr, nl_ptr = eng.model.bonds.ptr, eng.state.nl_ptr
-    n_chunks = chunk_count(len(ptr) - 1)
+    n_chunks = chunk_count(len(ptr) - 1, int(ptr[-1]))
     out = []
     for c in range(n_chunks):
         lo, hi = chunk(c, n_chunks, ptr, nl_ptr, 1)

@@ -19,7 +19,7 @@ def test_chunks_tile_the_particles_with_equal_work(counts_a, extra, w):
     n = len(counts_a)
     a = np.concatenate([[0], np.cumsum(counts_a)]).astype(np.int64)
     b = np.concatenate([[0], np.cumsum(np.full(n, extra))]).astype(np.int64)
-    k = chunk_count(n)
+    k = chunk_count(n, int(a[n]))
     bounds = [chunk(c, k, a, b, w) for c in range(k)]
     # consecutive, disjoint, covering [0, n)
     assert bounds[0][0] == 0 and bounds[-1][1] == n
@@ -31,3 +31,16 @@ def test_chunks_tile_the_particles_with_equal_work(counts_a, extra, w):
     biggest = max(counts_a) + extra + w
     for lo, hi in bounds:
         assert work[hi] - work[lo] <= share + biggest + 1
+
+
+def test_small_packs_take_fewer_chunks_and_large_ones_n_chunks():
+    """A chunk of a small pack holds CHUNK_WORK bonds and particles at least
+    (its bond tile then pays for itself); from 256 such chunks up, N_CHUNKS;
+    never more chunks than particles, never none; the threads play no part."""
+    from snowslide.kernels.chunks import CHUNK_WORK, N_CHUNKS
+
+    assert chunk_count(1_500, 7_439) == (1_500 + 7_439) // CHUNK_WORK == 23
+    assert chunk_count(48_000, 266_328) == N_CHUNKS
+    assert chunk_count(5, 0) == 1  # a handful of grains: one chunk
+    assert chunk_count(200_000, 0) == N_CHUNKS  # grains without bonds
+    assert chunk_count(3, 10_000) == 3  # never more chunks than particles

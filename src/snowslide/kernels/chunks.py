@@ -5,8 +5,11 @@ do not cost the same (a particle owns 0 to 12 bonds; the pack's lower layers
 own more), so a plain split over particles left one of two threads with 53 %
 of pass 1. The passes instead run over ``N_CHUNKS`` chunks of consecutive
 particles cut at equal shares of a work estimate ``a[i] + b[i] + w i`` built
-from CSR pointers (bonds owned, Verlet neighbours). Each particle's result does
-not depend on the chunking, so the bits stay the same for any thread count.
+from CSR pointers (bonds owned, Verlet neighbours). A small pack takes fewer
+chunks, of CHUNK_WORK bonds and particles at least: each chunk costs an
+allocation and a start, and pass 1's bond tiles need 128 bonds in a chunk to
+pay off (kernels.pairs). The chunking depends on the pack alone, so the bits
+stay the same for any thread count.
 """
 
 from __future__ import annotations
@@ -15,7 +18,8 @@ from numba import njit
 
 from snowslide._jitcache import JIT_INLINE
 
-N_CHUNKS = 256  # >= 8 per thread up to 32 threads; fewer for tiny packs
+N_CHUNKS = 256  # >= 8 per thread up to 32 threads; fewer for small packs
+CHUNK_WORK = 384  # [bonds + particles] at least, per chunk of a small pack
 
 
 @njit(**JIT_INLINE)
@@ -32,8 +36,11 @@ def _first_reaching(target, ptr_a, ptr_b, w, n):
 
 
 @njit(**JIT_INLINE)
-def chunk_count(n):
-    return min(N_CHUNKS, n)
+def chunk_count(n, n_bonds):
+    """Chunks of a pack of n particles and n_bonds bonds: N_CHUNKS, or fewer
+    of CHUNK_WORK each for a small pack (a chunk's overhead, its bond tile
+    among it, then pays off); depends on the pack alone, never the threads."""
+    return max(1, min(N_CHUNKS, n, (n + n_bonds) // CHUNK_WORK))
 
 
 @njit(**JIT_INLINE)

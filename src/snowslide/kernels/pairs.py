@@ -283,7 +283,7 @@ def pair_pass(model, params, laws, state, work):
         params.contact_mu,
         params.contact_kt_ratio,
     )
-    n_chunks = chunk_count(x.shape[0])
+    n_chunks = chunk_count(x.shape[0], bond_ptr[bond_ptr.shape[0] - 1])
     for c in prange(n_chunks):  # equal work: owned bonds + Verlet row + 1
         lo, hi = chunk(c, n_chunks, bond_ptr, nl_ptr, 1)
         # a chunk of few bonds (a small pack) takes the scalar law: its tile's

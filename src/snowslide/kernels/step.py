@@ -157,7 +157,7 @@ def finish_pass(model, params, laws, state, work, limit2):
     c2 = shift[2]
     lo0 = lo1 = lo2 = math.inf
     hi0 = hi1 = hi2 = -math.inf
-    n_chunks = chunk_count(x.shape[0])
+    n_chunks = chunk_count(x.shape[0], in_ptr[in_ptr.shape[0] - 1])
     for c in prange(n_chunks):  # equal work: its far-end bonds + 8 per particle
         lo, hi = chunk(c, n_chunks, in_ptr, in_ptr, 8)
         for ii in range(lo, hi):
