@@ -199,6 +199,11 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
     bd_n = min(sizes, key=lambda n: abs(math.log(n / target_bd))) if target_bd else None
     started, load_before = time.time(), os.getloadavg()
     results: dict[str, Any] = {"sizes": []}
+    # each size runs in a fresh interpreter that must find the kernels cached:
+    # one that compiled them holds the compile's freed memory, which the
+    # slab's arrays would reuse unseen by its peak resident set
+    say("loading the kernels (compiling them first if the cache is cold)")
+    results["kernels_loaded"] = in_subprocess("startup", {})
     for n in sizes:
         steps = args.steps or (min(50, default_steps(n)) if args.quick else None)
         steps = steps or default_steps(n)
