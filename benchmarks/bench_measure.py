@@ -186,7 +186,9 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
     from snowslide import kernels  # noqa: F401  (sets the threading layer)
 
     n_req, steps, threads = spec["n"], spec["steps"], spec["threads"]
-    slab_engine(12).advance(2)  # load (or compile) every kernel first
+    tiny = slab_engine(12)  # load (or compile) every kernel first, the
+    tiny.advance(2)  # rebuild's too: loading code costs a few MB once, not
+    _passes(tiny)["build_neighbours"]()  # per particle
     peak0 = _reset_peak_rss()
     load = os.getloadavg()
     t0 = time.perf_counter()

@@ -65,8 +65,10 @@ def bin_particles(x, cell, mask):
     """
     n = x.shape[0]
     nb = mask + 1
-    count = np.zeros(nb + 1, dtype=np.int64)
-    bucket = np.empty(n, dtype=np.int64)
+    # int32 counts and buckets (n < 2**31): a rebuild's scratch is the peak of
+    # a run's memory, and these are its largest (~2 n entries each)
+    count = np.zeros(nb + 1, dtype=np.int32)
+    bucket = np.empty(n, dtype=np.int32)
     key = np.empty(n, dtype=np.int64)
     for i in range(n):
         cx, cy, cz = _cell_of(x, i, cell)
