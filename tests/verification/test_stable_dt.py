@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 from snowslide.config import Scenario
-from snowslide.physics.bonds import breaks_in_tension
+from snowslide.physics.bonds import breaks_in_shear_squared, breaks_in_tension
 from snowslide.scene import build_scene
 from snowslide.simulate import Engine
 from snowslide.simulate.settle import settle
@@ -60,17 +60,18 @@ def overloaded(engine) -> set[int]:
     """Bonds the pack's present static state loads past their strength: the
     law's own tests (physics.bonds) on the springs alone, as the kernels
     apply them (tension; Eq. 5 on k_s |u| against F_a + lambda F_n_c)."""
-    b, st, laws, law = (
-        engine.model.bonds,
-        engine.state,
-        engine.constants,
-        engine.model.bond_law,
-    )
+    b, st, laws = engine.model.bonds, engine.state, engine.constants
+    law = engine.model.bond_law
     stretch = np.linalg.norm(st.x[b.j] - st.x[b.i], axis=1) - st.bond_rest
-    tension = breaks_in_tension.py_func(stretch, st.bond_rest, laws.limit)
-    shear = law.shear_ratio * laws.k_n * np.linalg.norm(st.shear, axis=1)
-    cap = laws.cohesion + law.friction * np.maximum(-laws.k_n * stretch, 0.0)
-    return set(np.flatnonzero(st.intact & (tension | (shear > cap))).tolist())
+    spring2 = (law.shear_ratio * laws.k_n) ** 2 * (st.shear**2).sum(axis=1)
+    return {
+        q
+        for q in np.flatnonzero(st.intact).tolist()
+        if breaks_in_tension(stretch[q], st.bond_rest[q], laws.limit[q])
+        or breaks_in_shear_squared(
+            spring2[q], laws.k_n[q] * stretch[q], laws.cohesion[q], law.friction
+        )
+    }
 
 
 def bonds_lost(scene) -> tuple[set[int], set[int]]:
