@@ -120,6 +120,13 @@ TILE_OUT = 12  # force (3), couple (3), arm_a, arm_b, spring (3), acting
 MIN_TILED = 2 * TILE  # bonds of a chunk that pay for its tile's allocation
 
 
+@njit(**JIT_INLINE)
+def _at(r, k):
+    """Row r, bond k of a tile: unsigned, so numba adds no negative-index
+    fix-up (a compare and a select on every access of a signed k)."""
+    return np.uint64(r * TILE + k)
+
+
 @njit(**JIT, fastmath={"contract"})
 def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
     """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``,
@@ -199,36 +206,52 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
             wj0, wj1, wj2 = omega[j, 0], omega[j, 1], omega[j, 2]
             rj = radius[j]
             k = q - b0
-            buf[k] = dx0
-            buf[T + k] = dx1
-            buf[2 * T + k] = dx2
-            buf[3 * T + k] = dv0
-            buf[4 * T + k] = dv1
-            buf[5 * T + k] = dv2
-            buf[6 * T + k] = wi0
-            buf[7 * T + k] = wi1
-            buf[8 * T + k] = wi2
-            buf[9 * T + k] = wj0
-            buf[10 * T + k] = wj1
-            buf[11 * T + k] = wj2
-            buf[12 * T + k] = ri
-            buf[13 * T + k] = rj
+            buf[_at(0, k)] = dx0
+            buf[_at(1, k)] = dx1
+            buf[_at(2, k)] = dx2
+            buf[_at(3, k)] = dv0
+            buf[_at(4, k)] = dv1
+            buf[_at(5, k)] = dv2
+            buf[_at(6, k)] = wi0
+            buf[_at(7, k)] = wi1
+            buf[_at(8, k)] = wi2
+            buf[_at(9, k)] = wj0
+            buf[_at(10, k)] = wj1
+            buf[_at(11, k)] = wj2
+            buf[_at(12, k)] = ri
+            buf[_at(13, k)] = rj
+
+
+@njit(**JIT_INLINE)
+def _held(out, k):
+    """The PairForce of tile bond k, which holds."""
+    force = (out[_at(0, k)], out[_at(1, k)], out[_at(2, k)])
+    couple = (out[_at(3, k)], out[_at(4, k)], out[_at(5, k)])
+    spring = (out[_at(8, k)], out[_at(9, k)], out[_at(10, k)])
+    return PairForce(True, force, couple, out[_at(6, k)], out[_at(7, k)], spring)
 
 
 @njit(**JIT_INLINE)
 def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
                rest_length, contact, dt, shear, intact, force_j, torque_j):  # fmt: skip
     """:func:`own_bonds` with each intact bond's law read from its tile
-    (``out``, bond q at q - b0): the same arithmetic in the same order."""
-    T = TILE
-    for q in range(bond_ptr[i], bond_ptr[i + 1]):
+    (``out``, bond q at q - b0): the same arithmetic in the same order. A
+    particle all of whose bonds hold (the common case) takes a loop without
+    the contact law, whose registers then hold its sums."""
+    lo, hi = bond_ptr[i], bond_ptr[i + 1]
+    holds = True
+    for q in range(lo, hi):
+        holds &= intact[q] and out[_at(11, q - b0)] != 0.0
+    if holds:
+        for q in range(lo, hi):
+            load = take_pair(np.uint64(q), _held(out, q - b0), load, shear, force_j,
+                             torque_j)  # fmt: skip
+        return load
+    for q in range(lo, hi):
         b = np.uint64(q)
         k = q - b0
-        if intact[b] and out[11 * T + k] != 0.0:  # the bond holds
-            force = (out[k], out[T + k], out[2 * T + k])
-            couple = (out[3 * T + k], out[4 * T + k], out[5 * T + k])
-            spring = (out[8 * T + k], out[9 * T + k], out[10 * T + k])
-            res = PairForce(True, force, couple, out[6 * T + k], out[7 * T + k], spring)
+        if intact[b] and out[_at(11, k)] != 0.0:  # the bond holds
+            res = _held(out, k)
         else:
             e = _end(x, v, omega, radius, mass, np.uint64(bond_j[b]))
             reach = min(rest_length[b], a.radius + e.radius)  # physics.contact
