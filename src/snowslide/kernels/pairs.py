@@ -32,7 +32,14 @@ from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
-from snowslide.physics.bonds import BondSprings, BondStrength, bond_force
+from snowslide.physics.bonds import (
+    BondSprings,
+    BondStrength,
+    Frame,
+    bond_force,
+    bond_force_in_frame,
+    bond_frame,
+)
 from snowslide.physics.contact import ContactLaw, contact_force
 from snowslide.physics.kinematics import End, PairForce
 from snowslide.physics.vector import add, row, scale, set_row
@@ -114,8 +121,8 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
 # (TILE_IN + TILE_OUT rows of float64) stay in L1 (17 KB)
 TILE = 64
-TILE_IN = 22  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, L0, k_n, eta_n, limit,
-# F_a, u (3)
+TILE_IN = 31  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, L0, k_n, eta_n, limit,
+# F_a, u (3); then the frame bond_tile computes: d, n (3), arm_a, arm_b, u (3)
 TILE_OUT = 12  # force (3), couple (3), arm_a, arm_b, spring (3), acting
 MIN_TILED = 2 * TILE  # bonds of a chunk that pay for its tile's allocation
 
@@ -135,9 +142,24 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
     it (4 bonds per AVX2 instruction; it does not where the loop reads the
     state's arrays: their aliasing with the stores cannot be checked). End a
     is at the origin at rest: bond_force uses only b.x - a.x and b.v - a.v,
-    which the gather made, so the arithmetic is the scalar law's, bit for bit."""
+    which the gather made, so the arithmetic is the scalar law's, bit for bit.
+    The frames of all the tile's bonds come first, in a loop of their own
+    (physics.bonds.bond_frame: every square root and division of the law);
+    the rest of the law is then products and sums that wait on no long chain
+    of their own bond."""
     T = TILE
     sqrt_ratio = math.sqrt(shear_ratio)
+    for k in range(m):  # the frames first: their roots and divisions overlap
+        a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), buf[12 * T + k], 1.0)
+        e = End((buf[k], buf[T + k], buf[2 * T + k]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                buf[13 * T + k], 1.0)  # fmt: skip
+        u = (buf[19 * T + k], buf[20 * T + k], buf[21 * T + k])
+        fr = bond_frame(a, e, u)
+        buf[22 * T + k] = fr.d
+        buf[23 * T + k], buf[24 * T + k], buf[25 * T + k] = fr.n
+        buf[26 * T + k] = fr.arm_a
+        buf[27 * T + k] = fr.arm_b
+        buf[28 * T + k], buf[29 * T + k], buf[30 * T + k] = fr.u
     for k in range(m):
         a = End(
             (0.0, 0.0, 0.0),
@@ -150,11 +172,13 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]),
                 (buf[9 * T + k], buf[10 * T + k], buf[11 * T + k]), buf[13 * T + k],
                 1.0)  # fmt: skip
+        fr = Frame(buf[22 * T + k], (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]),
+                   buf[26 * T + k], buf[27 * T + k],
+                   (buf[28 * T + k], buf[29 * T + k], buf[30 * T + k]))  # fmt: skip
         kn, en = buf[15 * T + k], buf[16 * T + k]
         springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
         strength = BondStrength(buf[17 * T + k], buf[18 * T + k], bond_friction)
-        u = (buf[19 * T + k], buf[20 * T + k], buf[21 * T + k])
-        res = bond_force(a, e, buf[14 * T + k], springs, strength, dt, u)
+        res = bond_force_in_frame(a, e, fr, buf[14 * T + k], springs, strength, dt)
         out[k], out[T + k], out[2 * T + k] = res.force
         out[3 * T + k], out[4 * T + k], out[5 * T + k] = res.couple
         out[6 * T + k] = res.arm_a

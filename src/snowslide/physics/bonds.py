@@ -90,6 +90,25 @@ def breaks_in_shear_squared(shear_force_squared, normal_force, cohesion, lam):
     return shear_force_squared > cap * cap
 
 
+# a bond's frame: length d [m], unit vector n from a to b (3-tuple), the lever
+# arms [m] of its contact point, which splits d in the ratio of the radii, and
+# the shear spring u [m] turned with the bond into the plane normal to n
+Frame = namedtuple("Frame", ["d", "n", "arm_a", "arm_b", "u"])
+
+
+@njit(**JIT_INLINE)
+def bond_frame(a, b, u):
+    """:data:`Frame` of the bond between ends a and b (:data:`End`) whose
+    shear spring was ``u`` (3-tuple) [m]: its geometry alone, all of the law's
+    square roots and divisions."""
+    dvec = sub(b.x, a.x)
+    d = norm(dvec)
+    n = scale(1.0 / d, dvec)
+    r_a, r_b = a.radius, b.radius
+    arm_a = d * (r_a / (r_a + r_b))
+    return Frame(d, n, arm_a, d - arm_a, turn_into_plane(u, n))
+
+
 @njit(**JIT_INLINE)
 def bond_force(a, b, rest, springs, strength, dt, u):
     """Eqs. (2), (3), (5) on the bond between ends a and b (:data:`End`).
@@ -106,17 +125,19 @@ def bond_force(a, b, rest, springs, strength, dt, u):
                rigid rotation moves no spring; u is turned with the bond, then
                advanced by the tangential velocity of the contact points.
     """
-    dvec = sub(b.x, a.x)
-    d = norm(dvec)
-    n = scale(1.0 / d, dvec)
-    r_a, r_b = a.radius, b.radius
-    arm_a = d * (r_a / (r_a + r_b))
-    arm_b = d - arm_a
+    return bond_force_in_frame(a, b, bond_frame(a, b, u), rest, springs, strength, dt)
+
+
+@njit(**JIT_INLINE)
+def bond_force_in_frame(a, b, frame, rest, springs, strength, dt):
+    """:func:`bond_force` given the bond's :data:`Frame`: products and sums
+    only (the kernels compute the frames of many bonds first, so that their
+    square roots and divisions overlap)."""
+    d, n, arm_a, arm_b = frame.d, frame.n, frame.arm_a, frame.arm_b
     w = contact_velocity(a, b, n, arm_a, arm_b)
     wn = dot(w, n)
     w = sub(w, scale(wn, n))
-    u = turn_into_plane(u, n)
-    u = add(u, scale(dt, w))
+    u = add(frame.u, scale(dt, w))
     stretch = d - rest
     fn = bond_normal_force(stretch, wn, springs.k_n, springs.eta_n)
     fs = bond_shear_force(u, w, springs.k_s, springs.eta_s)
