@@ -265,7 +265,7 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
     lo, hi = bond_ptr[i], bond_ptr[i + 1]
     holds = True
     for q in range(lo, hi):
-        holds &= intact[q] and out[_at(11, q - b0)] != 0.0
+        holds &= intact[np.uint64(q)] and out[_at(11, q - b0)] != 0.0
     if holds:
         for q in range(lo, hi):
             load = take_pair(np.uint64(q), _held(out, q - b0), load, shear, force_j,

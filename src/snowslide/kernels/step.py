@@ -41,7 +41,7 @@ def gather_far_ends(i, force, torque, in_ptr, in_bond, force_j, torque_j):
     f0, f1, f2 = force[i, 0], force[i, 1], force[i, 2]
     t0, t1, t2 = torque[i, 0], torque[i, 1], torque[i, 2]
     for q in range(in_ptr[i], in_ptr[i + 1]):
-        b = np.uint64(in_bond[q])  # unsigned: no negative-index fix-up
+        b = np.uint64(in_bond[np.uint64(q)])  # unsigned: no negative-index fix-up
         f0 += np.float64(force_j[b, 0])
         f1 += np.float64(force_j[b, 1])
         f2 += np.float64(force_j[b, 2])
