@@ -1,0 +1,124 @@
+"""Two versions of the kernels, timed call by call on one slab in one process.
+
+``python benchmarks/paired.py OTHER_SRC [--n 48000] [--calls 60]
+[--threads 1,2]``
+
+A is the snowslide this interpreter imports; B is the package under
+OTHER_SRC (the ``src`` folder of another checkout, e.g. a ``git worktree``
+of the commit to compare), copied to a temporary folder as ``snowslide_b``
+with its imports renamed. Both versions' pass 1 (``pair_pass``) and pass 2
+(``finish_pass``) run on A's slab of N particles, alternating call by call,
+at each thread count; the table gives each side's fastest and median call
+and B / A: the ratio of the fastest calls and the median of the call-by-call
+ratios. On a shared host whose speed drifts by a third within minutes, the
+paired ratio is the steady figure: a pass that did not change reads within a
+few per cent of 1. B's kernels compile on first use (cached by their source).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import importlib
+import os
+import re
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from bench_measure import slab_engine
+from snowslide.kernels.containers import kernel_state
+from snowslide.kernels.step import rebuild_limit2
+
+PASSES = (("pass 1", "snowslide.kernels.pairs", "pair_pass"),
+          ("pass 2", "snowslide.kernels.step", "finish_pass"))  # fmt: skip
+
+
+def renamed_copy(src: Path) -> Path:
+    """Copy the package src/snowslide as snowslide_b, imports renamed, into a
+    folder that depends on src only; returns the folder. The copies keep their
+    originals' times, so numba's cache of B's kernels holds from run to run."""
+    pkg = src / "snowslide"
+    if not (pkg / "__init__.py").is_file():
+        raise SystemExit(f"paired: {src} holds no snowslide package (give a src)")
+    key = hashlib.sha256(str(src).encode()).hexdigest()[:12]
+    into = Path(tempfile.gettempdir()) / "snowslide-paired" / key
+    dest = into / "snowslide_b"
+    shutil.rmtree(dest, ignore_errors=True)
+    shutil.copytree(pkg, dest, ignore=shutil.ignore_patterns("__pycache__"))
+    for f in dest.rglob("*.py"):
+        text = f.read_text()
+        text = re.sub(r"\bsnowslide\.", "snowslide_b.", text)
+        text = re.sub(r"\bfrom snowslide import\b", "from snowslide_b import", text)
+        text = re.sub(r"^import snowslide$", "import snowslide_b", text, flags=re.M)
+        f.write_text(text)
+        st = (pkg / f.relative_to(dest)).stat()
+        os.utime(f, ns=(st.st_atime_ns, st.st_mtime_ns))
+    return into
+
+
+def paired(fa, fb, calls: int) -> tuple[list[float], list[float]]:
+    """Seconds of ``calls`` alternating calls of fa and fb (one warm call each)."""
+    fa(), fb()
+    ta, tb = [], []
+    for _ in range(calls):
+        t0 = time.perf_counter()
+        fa()
+        t1 = time.perf_counter()
+        fb()
+        ta.append(t1 - t0)
+        tb.append(time.perf_counter() - t1)
+    return ta, tb
+
+
+def row(threads: int, name: str, ta: list[float], tb: list[float]) -> str:
+    """One line of the table: fastest / median ms of A and B, and B / A."""
+    med_a, med_b = statistics.median(ta) * 1e3, statistics.median(tb) * 1e3
+    pair = statistics.median(np.divide(tb, ta))
+    return (
+        f"{threads:7d}  {name}  {min(ta) * 1e3:8.3f} / {med_a:8.3f}   "
+        f"{min(tb) * 1e3:8.3f} / {med_b:8.3f}   {min(tb) / min(ta):7.3f}   {pair:7.3f}"
+    )
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="paired", description=__doc__.split("\n\n")[0])
+    p.add_argument("other_src", type=Path, help="the src folder of the version B")
+    p.add_argument("--n", type=int, default=48_000, help="slab particles")
+    p.add_argument("--calls", type=int, default=60, help="paired calls per pass")
+    p.add_argument("--threads", default="1,2", help="thread counts, e.g. 1,2")
+    a = p.parse_args(argv)
+    threads = [int(t) for t in a.threads.split(",")]
+    sys.path.insert(0, str(renamed_copy(a.other_src.resolve())))
+    engine = slab_engine(a.n)
+    engine.advance(10)
+    state = kernel_state(engine.state)
+    args = (engine._kmodel, engine._kparams, engine._klaws, state, engine._kwork)
+    limit2 = rebuild_limit2(engine.model.skin)
+    here = importlib.import_module("snowslide").__file__
+    print(f"N = {a.n:,}, {int(engine.model.bonds.ptr[-1]):,} bonds; A = {here}")
+    print("threads  pass    A fastest / median ms   B fastest / median ms   "
+          "B/A fastest  median pair")  # fmt: skip
+    for t in threads:
+        numba.set_num_threads(t)
+        for name, mod, fn in PASSES:
+            fa = getattr(importlib.import_module(mod), fn)
+            fb = getattr(importlib.import_module(mod.replace(".", "_b.", 1)), fn)
+            extra = (limit2,) if fn == "finish_pass" else ()
+            ta, tb = paired(
+                lambda f=fa, x=extra: f(*args, *x),
+                lambda f=fb, x=extra: f(*args, *x),
+                a.calls,
+            )
+            print(row(t, name, ta, tb), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
