@@ -94,7 +94,12 @@ def main(argv=None) -> int:
     p.add_argument("--calls", type=int, default=60, help="paired calls per pass")
     p.add_argument("--threads", default="1,2", help="thread counts, e.g. 1,2")
     a = p.parse_args(argv)
-    threads = [int(t) for t in a.threads.split(",")]
+    try:
+        threads = [int(t) for t in a.threads.split(",")]
+    except ValueError:
+        p.error(f"--threads {a.threads!r}: give thread counts such as 1,2")
+    if a.n < 1 or a.calls < 1 or min(threads) < 1:
+        p.error("--n, --calls and --threads must be positive")
     sys.path.insert(0, str(renamed_copy(a.other_src.resolve())))
     engine = slab_engine(a.n)
     engine.advance(10)
