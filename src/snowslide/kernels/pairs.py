@@ -119,7 +119,7 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
 
 
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
-# (TILE_IN + TILE_OUT rows of float64) stay in L1 (17 KB)
+# (TILE_IN + TILE_OUT rows of float64) stay in L1 (22 KB)
 TILE = 64
 TILE_IN = 31  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, L0, k_n, eta_n, limit,
 # F_a, u (3); then the frame bond_tile computes: d, n (3), arm_a, arm_b, u (3)
