@@ -247,6 +247,12 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
 
 
 @njit(**JIT_INLINE)
+def _holds(intact, out, q, b0):
+    """Whether bond q, intact before the step, holds by its tile's law."""
+    return intact[np.uint64(q)] and out[_at(11, q - b0)] != 0.0
+
+
+@njit(**JIT_INLINE)
 def _held(out, k):
     """The PairForce of tile bond k, which holds."""
     force = (out[_at(0, k)], out[_at(1, k)], out[_at(2, k)])
@@ -265,7 +271,7 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
     lo, hi = bond_ptr[i], bond_ptr[i + 1]
     holds = True
     for q in range(lo, hi):
-        holds &= intact[np.uint64(q)] and out[_at(11, q - b0)] != 0.0
+        holds &= _holds(intact, out, q, b0)
     if holds:
         for q in range(lo, hi):
             load = take_pair(np.uint64(q), _held(out, q - b0), load, shear, force_j,
@@ -274,7 +280,7 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
     for q in range(lo, hi):
         b = np.uint64(q)
         k = q - b0
-        if intact[b] and out[_at(11, k)] != 0.0:  # the bond holds
+        if _holds(intact, out, q, b0):
             res = _held(out, k)
         else:
             e = _end(x, v, omega, radius, mass, np.uint64(bond_j[b]))
