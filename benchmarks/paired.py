@@ -7,7 +7,8 @@ A is the snowslide this interpreter imports; B is the package under
 OTHER_SRC (the ``src`` folder of another checkout, e.g. a ``git worktree``
 of the commit to compare), copied to a temporary folder as ``snowslide_b``
 with its imports renamed. Both versions' pass 1 (``pair_pass``) and pass 2
-(``finish_pass``) run on A's slab of N particles, alternating call by call,
+(``finish_pass``) run on A's slab of N particles (each side with the law
+constants its own ``law_constants`` makes), alternating call by call,
 at each thread count; the table gives each side's fastest and median call
 and B / A: the ratio of the fastest calls and the median of the call-by-call
 ratios. On a shared host whose speed drifts by a third within minutes, the
@@ -105,6 +106,14 @@ def main(argv=None) -> int:
     engine.advance(10)
     state = kernel_state(engine.state)
     args = (engine._kmodel, engine._kparams, engine._klaws, state, engine._kwork)
+    # B's law constants by B's own laws and container: their dtype is B's
+    st = engine.state
+    b_con = importlib.import_module("snowslide_b.physics.constants")
+    b_box = importlib.import_module("snowslide_b.kernels.containers")
+    b_laws = b_box.kernel_laws(
+        b_con.law_constants(engine.model, st.density, st.moisture, st.refrozen)
+    )
+    args_b = args[:2] + (b_laws,) + args[3:]
     limit2 = rebuild_limit2(engine.model.skin)
     here = importlib.import_module("snowslide").__file__
     print(f"N = {a.n:,}, {int(engine.model.bonds.ptr[-1]):,} bonds; A = {here}")
@@ -118,7 +127,7 @@ def main(argv=None) -> int:
             extra = (limit2,) if fn == "finish_pass" else ()
             ta, tb = paired(
                 lambda f=fa, x=extra: f(*args, *x),
-                lambda f=fb, x=extra: f(*args, *x),
+                lambda f=fb, x=extra: f(*args_b, *x),
                 a.calls,
             )
             print(row(t, name, ta, tb), flush=True)

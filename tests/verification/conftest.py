@@ -58,5 +58,6 @@ def lattice_block(nx: int, ny: int, nz: int, r: float, centre) -> np.ndarray:
 
 
 def shear_stiffness(eng: Engine) -> np.ndarray:
-    """k_s of every bond: the kernels derive it as ``bonds.shear_ratio`` k_n."""
-    return eng.model.bond_law.shear_ratio * eng.constants.k_n
+    """k_s of every bond: the kernels derive it as ``bonds.shear_ratio`` k_n,
+    in float64 from the stored float32 k_n."""
+    return eng.model.bond_law.shear_ratio * eng.constants.k_n.astype(float)

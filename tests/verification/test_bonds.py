@@ -155,8 +155,10 @@ def test_bonds_built_with_eq6_and_shear_ratio():
         sc, x, gravity=False, density=[200.0, 400.0], moisture=[0.1, 0.05]
     )
     k_ij = 2.0e4 / (0.2 + 1.0) * (1.0 - 0.075)
-    assert eng.constants.k_n[0] == pytest.approx(k_ij, rel=1e-12)
-    assert shear_stiffness(eng)[0] == pytest.approx(0.4 * k_ij, rel=1e-12)
+    # k_n is stored in float32: rounded once, within 2^-24 (physics.constants);
+    # k_s is a float64 product of it (one more rounding, 1.1e-16)
+    assert eng.constants.k_n[0] == pytest.approx(k_ij, rel=2.0**-24)
+    assert shear_stiffness(eng)[0] == pytest.approx(0.4 * k_ij, rel=2.0**-24 + 1e-15)
 
 
 def test_broken_pair_never_bonds_again_and_repels_by_contact():

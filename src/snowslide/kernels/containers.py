@@ -23,6 +23,8 @@ import numpy as np
 from numba import njit, types
 from numba.experimental import structref
 
+from snowslide.physics.constants import BOND_CONSTANTS, BOND_DTYPE
+
 
 def _unliteral(self, fields):
     return tuple((name, types.unliteral(typ)) for name, typ in fields)
@@ -188,9 +190,23 @@ def kernel_params(model, dt: float) -> KParams:
     return KParams(*(values[f] for f in PARAM_FIELDS))
 
 
+def law_arrays(constants) -> dict[str, np.ndarray]:
+    """The arrays of :class:`snowslide.physics.constants.LawConstants` as the
+    kernels take them, by name: the bonds' constants in BOND_DTYPE (float32)
+    and the adhesion in float64, whatever a caller made them (a lab's
+    ``np.where`` on them), so the kernels compile for one signature (shared
+    memory where the dtype already is)."""
+    return {
+        f: np.asarray(getattr(constants, f),
+                      dtype=BOND_DTYPE if f in BOND_CONSTANTS else np.float64)
+        for f in LAW_FIELDS
+    }  # fmt: skip
+
+
 def kernel_laws(constants) -> KLaws:
-    """The kernels' view of :class:`snowslide.physics.constants.LawConstants`."""
-    return KLaws(*(getattr(constants, f) for f in LAW_FIELDS))
+    """The kernels' view of :func:`law_arrays`."""
+    arrays = law_arrays(constants)
+    return KLaws(*(arrays[f] for f in LAW_FIELDS))
 
 
 def kernel_state(state) -> KState:

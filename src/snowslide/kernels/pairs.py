@@ -85,9 +85,10 @@ def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_leng
         e = _end(x, v, omega, radius, mass, np.uint64(bond_j[b]))
         reach = min(rest_length[b], a.radius + e.radius)  # physics.contact
         if intact[b]:
-            kn, en = k_n[b], eta_n[b]
+            kn, en = np.float64(k_n[b]), np.float64(eta_n[b])  # stored float32
             springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
-            strength = BondStrength(limit[b], cohesion[b], bond_friction)
+            strength = BondStrength(np.float64(limit[b]), np.float64(cohesion[b]),
+                                    bond_friction)  # fmt: skip
             res = bond_force(a, e, rest_length[b], springs, strength, dt, row(shear, b))
             if not res.acting:  # broken now: from this step on the pair only touches
                 intact[b] = False
@@ -192,24 +193,24 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
                 eta_n, limit, cohesion, shear):  # fmt: skip
     """The inputs of bond_tile for the bonds particles p0..p1 - 1 own. The
     bonds' own values (L0, constants, spring) are contiguous: each row is
-    copied in a loop of its own (LLVM copies them in blocks, ~4 % of pass 1
-    on the 48,000 slab). Then each bond's far-end values are loaded before
-    any is stored (the stores into ``buf`` could alias the state's arrays for
-    all LLVM knows: loads after a store would be made again), and i's once
-    for all its bonds."""
+    copied (the float32 constants widened) in a loop of its own (LLVM copies
+    them in blocks, ~4 % of pass 1 on the 48,000 slab). Then each bond's
+    far-end values are loaded before any is stored (the stores into ``buf``
+    could alias the state's arrays for all LLVM knows: loads after a store
+    would be made again), and i's once for all its bonds."""
     T = TILE
     b0, b1 = bond_ptr[p0], bond_ptr[p1]
     m = b1 - b0
     for k in range(m):  # the bonds' own values: contiguous, copied as blocks
         buf[14 * T + k] = rest_length[b0 + k]
     for k in range(m):
-        buf[15 * T + k] = k_n[b0 + k]
+        buf[15 * T + k] = np.float64(k_n[b0 + k])
     for k in range(m):
-        buf[16 * T + k] = eta_n[b0 + k]
+        buf[16 * T + k] = np.float64(eta_n[b0 + k])
     for k in range(m):
-        buf[17 * T + k] = limit[b0 + k]
+        buf[17 * T + k] = np.float64(limit[b0 + k])
     for k in range(m):
-        buf[18 * T + k] = cohesion[b0 + k]
+        buf[18 * T + k] = np.float64(cohesion[b0 + k])
     for k in range(m):
         b = np.uint64(b0 + k)
         u0, u1, u2 = shear[b, 0], shear[b, 1], shear[b, 2]

@@ -80,8 +80,9 @@ def grip_force(engine: Engine, grip, free) -> NDArray[np.float64]:
     d = st.x[j] - st.x[i]
     dist = np.linalg.norm(d, axis=1)
     n = d / dist[:, None]
-    f_on_i = (c.k_n * (dist - m.bonds.rest_length))[:, None] * n + (
-        m.bond_law.shear_ratio * c.k_n
+    k_n = c.k_n.astype(float)  # stored float32; the kernels' arithmetic is float64
+    f_on_i = (k_n * (dist - m.bonds.rest_length))[:, None] * n + (
+        m.bond_law.shear_ratio * k_n
     )[:, None] * st.shear
     f_on_i[~st.intact] = 0.0
     on_grip_i = grip[i] & free[j]

@@ -186,7 +186,7 @@ def shear(scenario: Scenario, direction: str, density=None, moisture=None,
     record = RECORD_STRAIN / rate
     # zero normal load: the top rises or sinks until sigma_zz ~ 0 within about
     # 5 records; gain = height / (E record 5), E ~ 2 k / (2 r) of these lattices
-    k_mean = float(engine.constants.k_n.mean())
+    k_mean = float(engine.constants.k_n.mean(dtype=float))
     gain = height / (2.0 * k_mean / (2.0 * spec.steps[0]) * 5.0 * record)
     lift = np.zeros((len(z), 3))
     lift[moving, 2] = (z[moving] - z0) / height

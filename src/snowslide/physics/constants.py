@@ -25,7 +25,7 @@ from snowslide.physics.calibration import cohesion_factor, tension_factor
 from snowslide.physics.roof import adhesion_force, paper_adhesion_stress
 
 # per bond (B,): k_n [N/m], eta_n [N s/m], tensile strain limit [-], cohesion
-# F_a [N]; per particle (N,): roof adhesion F_a [N]
+# F_a [N], each float32 (BOND_DTYPE); per particle (N,): roof adhesion F_a [N]
 LawConstants = namedtuple(
     "LawConstants", ["k_n", "eta_n", "limit", "cohesion", "adhesion"]
 )
@@ -37,13 +37,20 @@ def _python(law):
 
 
 BOND_CONSTANTS = ("k_n", "eta_n", "limit", "cohesion")
+# The bonds' constants are stored in float32: a relative rounding of at most
+# 2^-24 (6e-8), far below what the density and moisture fields that set them
+# are known to, for half their memory (89 of a run's ~970 bytes a particle)
+# and 16 fewer bytes a bond streamed through every step's pass 1. They are
+# evaluated in float64 and rounded once; the kernels widen them to float64
+# before any arithmetic, so the laws' arithmetic is float64 throughout.
+BOND_DTYPE = np.float32
 CHUNK_BONDS = 1 << 16  # bonds whose constants are evaluated at once
 
 
 def law_constants(model, density, moisture, refrozen=None) -> LawConstants:
     """The constants of a :class:`snowslide.model.Model` at this density
     [kg/m^3], moisture [-] and refrozen fraction [-] (each (N,); refrozen
-    None: none).
+    None: none). The bonds' four are float32 (BOND_DTYPE).
 
     A bond's breaking force is the measured strength at the pair's mean density
     times the bond's cross-section (r_i + r_j)^2, scaled by ``tensile_scale``
@@ -56,7 +63,7 @@ def law_constants(model, density, moisture, refrozen=None) -> LawConstants:
     calibrated).
     """
     b = model.bonds
-    out = {k: np.empty(b.n) for k in BOND_CONSTANTS}
+    out = {k: np.empty(b.n, dtype=BOND_DTYPE) for k in BOND_CONSTANTS}
     for lo in range(0, b.n, CHUNK_BONDS):  # bounded temporaries (bench: peak RSS)
         part = _bond_constants(model, slice(lo, min(b.n, lo + CHUNK_BONDS)),
                                density, moisture, refrozen)  # fmt: skip

@@ -74,7 +74,7 @@ def creep(model, state, constants, dt: float) -> None:
     w = 0.5 * (state.moisture[i] + state.moisture[j])
     tau = relaxation_time(
         crocus_viscosity(rho, temp, w),
-        constants.k_n,
+        constants.k_n.astype(float),  # stored float32
         model.radius[i] + model.radius[j],
         model.bond_law.lattice,
     )

@@ -58,7 +58,7 @@ def _elements(model: Model, constants: LawConstants):
     particle (k_1, c_1): the stiffer roof or ground contact on surfaces."""
     b, m = model.bonds, model.mass
     ratio = model.bond_law.shear_ratio
-    kn, en = constants.k_n, constants.eta_n
+    kn, en = constants.k_n.astype(float), constants.eta_n.astype(float)  # float32
     ks, es = ratio * kn, math.sqrt(ratio) * en
     c = model.contact
     ckt = c.kt_ratio * c.k
