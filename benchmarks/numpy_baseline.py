@@ -365,15 +365,16 @@ class NumpyStep:
         a, dt = self.a, self.p["dt"]
         a["force"][...] = force
         a["torque"][...] = torque
-        a["v"] += force / a["mass"][:, None] * dt
+        dt_m = dt / a["mass"]  # as the kernel: one division a particle
+        a["v"] += force * dt_m[:, None]
         g = np.flatnonzero(self.drag > 0.0)  # the implicit glide drag
         if len(g):
             n = self.drag_n[g]
             vn = _dot(a["v"][g], n)[:, None]
-            keep = (1.0 / (1.0 + self.drag[g] * dt / a["mass"][g]))[:, None]
+            keep = (1.0 / (1.0 + self.drag[g] * dt_m[g]))[:, None]
             a["v"][g] = vn * n + keep * (a["v"][g] - vn * n)
         a["x"] += a["v"] * dt
-        a["omega"] += torque / a["inertia"][:, None] * dt
+        a["omega"] += torque * (dt / a["inertia"])[:, None]
         e = a["x"] - a["x_ref"]
         ok = np.isfinite(_dot(e, e)) & np.isfinite(a["v"].sum(axis=1))
         return int((~ok).sum()), e

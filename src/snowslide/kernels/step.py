@@ -53,17 +53,18 @@ def gather_far_ends(i, force, torque, in_ptr, in_bond, force_j, torque_j):
 
 @njit(**JIT_INLINE)
 def integrate(i, f, t, mass, inertia, dt, drag, n, x, v, omega):
-    """Semi-implicit (symplectic) Euler: v += F/m dt, x += v dt, w += T/I dt;
+    """Semi-implicit (symplectic) Euler: v += F dt/m, x += v dt, w += T dt/I;
     a glide drag ``drag`` [N s/m] acts implicitly on the velocity tangential
     to the roof normal n (the roof is still): v_t <- v_t / (1 + drag dt / m),
     stable however stiff, and exact at the terminal glide speed F_t / drag."""
     m, inert = mass[i], inertia[i]
+    dt_m, dt_inert = dt / m, dt / inert  # one division each, not one a component
     for a in range(3):
-        v[i, a] += f[a] / m * dt
-        omega[i, a] += t[a] / inert * dt
+        v[i, a] += f[a] * dt_m
+        omega[i, a] += t[a] * dt_inert
     if drag > 0.0:
         vn = v[i, 0] * n[0] + v[i, 1] * n[1] + v[i, 2] * n[2]
-        keep = 1.0 / (1.0 + drag * dt / m)
+        keep = 1.0 / (1.0 + drag * dt_m)
         for a in range(3):
             v[i, a] = vn * n[a] + keep * (v[i, a] - vn * n[a])
     for a in range(3):
