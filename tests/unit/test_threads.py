@@ -67,3 +67,47 @@ def test_a_fixed_count_or_a_small_scene_never_changes(restore_threads):
         for _ in range(2 * th.PROBE_EVERY):
             choice.advance(step, 10)
         assert set(calls) == {1}
+
+
+def counted_step(per_step: dict[int, float], steps: dict[int, int]):
+    """fake_step that counts the steps taken at each thread count."""
+
+    def step(n: int) -> int:
+        count = numba.get_num_threads()
+        steps[count] = steps.get(count, 0) + n
+        time.sleep(per_step[count] * n)
+        return 0
+
+    return step
+
+
+@needs_two
+def test_a_trial_steps_only_a_share_at_a_much_slower_count(restore_threads):
+    # all cores 20x slower (a busy core): each trial call steps 1/PROBE_SHARE of
+    # its steps there, not the whole call, and every step asked for is taken
+    choice = th.ThreadChoice(0, n_particles=10_000)
+    top = choice.current
+    steps: dict[int, int] = {}
+    n = 4 * th.PROBE_SHARE
+    step = counted_step({top: 4e-4, 1: 2e-5}, steps)
+    calls = 2 * th.PROBE_EVERY
+    for _ in range(calls):
+        assert choice.advance(step, n) == 0
+    assert choice.current == 1  # switched in the first call
+    assert sum(steps.values()) == calls * n
+    trials = 2  # calls 0 and PROBE_EVERY
+    assert steps[top] == trials * (n // th.PROBE_SHARE)
+
+
+@needs_two
+def test_a_trial_stops_at_a_failed_share(restore_threads):
+    # a kernel status != 0 (an instability) ends the call: no more steps
+    choice = th.ThreadChoice(0, n_particles=10_000)
+    seen: list[int] = []
+
+    def failing(n: int) -> int:
+        seen.append(n)
+        return 3
+
+    assert choice.advance(failing, 4 * th.PROBE_SHARE) == 3
+    assert seen == [4]
