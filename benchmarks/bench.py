@@ -95,6 +95,13 @@ def parser() -> argparse.ArgumentParser:
         help="numba thread counts (default 1,2)",
     )
     p.add_argument(
+        "--lattice",
+        choices=("hcp", "cubic"),
+        default="hcp",
+        help="the slab's lattice: hcp (snowslide's default pack, ~5.5 bonds a "
+        "particle; default) or cubic (the peers' decks' slab, ~2.9)",
+    )
+    p.add_argument(
         "--repeat",
         type=_positive,
         default=None,
@@ -211,6 +218,7 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
             "n": n,
             "steps": steps,
             "threads": list(args.threads),
+            "lattice": args.lattice,
             "repeat": repeat,
             "baseline": True,
             "baseline_steps": baseline_steps(n, steps),

@@ -50,9 +50,11 @@ def slab_shape(n: int) -> tuple[int, int, int]:
     return nx, ny, nz
 
 
-def slab_scenario(nx: int, ny: int, nz: int):
-    """The benchmark scenario: an hcp slab (300 kg/m^3, k = 1e4 N/m) lying
-    wholly on a default 40-degree roof 1 m larger than it, dt = 1e-4 s."""
+def slab_scenario(nx: int, ny: int, nz: int, lattice: str = "hcp"):
+    """The benchmark scenario: a slab (300 kg/m^3, k = 1e4 N/m) lying wholly
+    on a default 40-degree roof 1 m larger than it, dt = 1e-4 s. ``lattice``:
+    hcp (snowslide's default pack, ~5.5 bonds a particle) or cubic (the
+    peers' decks' slab, ~2.9)."""
     from snowslide.config import Scenario
     from snowslide.config.lattice import pack_extent
 
@@ -62,6 +64,7 @@ def slab_scenario(nx: int, ny: int, nz: int):
             "snowpack.nx": nx,
             "snowpack.ny": ny,
             "snowpack.nz": nz,
+            "snowpack.lattice": lattice,
             "snowpack.eave_gap": gap,
             "snowpack.density_min": 300.0,
             "snowpack.density_max": 300.0,
@@ -79,12 +82,13 @@ def slab_scenario(nx: int, ny: int, nz: int):
     )
 
 
-def slab_engine(n: int):
+def slab_engine(n: int, lattice: str = "hcp"):
     """A fresh engine on the slab of about ``n`` particles."""
     from snowslide.scene import build_scene
     from snowslide.simulate import Engine
 
-    return Engine.from_scene(build_scene(slab_scenario(*slab_shape(n))), DT)
+    scene = build_scene(slab_scenario(*slab_shape(n), lattice=lattice))
+    return Engine.from_scene(scene, DT)
 
 
 def _proc_status(key: str) -> int | None:
@@ -192,7 +196,8 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
     peak0 = _reset_peak_rss()
     load = os.getloadavg()
     t0 = time.perf_counter()
-    engine = slab_engine(n_req)
+    lattice = spec.get("lattice", "hcp")
+    engine = slab_engine(n_req, lattice)
     t1 = time.perf_counter()
     engine.advance(0)
     n = engine.model.n
@@ -236,6 +241,7 @@ def measure_size(spec: dict[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {
         "n": n,
         "shape": list(slab_shape(n_req)),
+        "lattice": lattice,
         "bonds": engine.model.bonds.n,
         "bonds_per_particle": engine.model.bonds.n / n,
         "neighbours_per_particle": len(engine.state.nl_j) / n,

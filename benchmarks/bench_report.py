@@ -95,8 +95,8 @@ def evaluate_targets(r: dict[str, Any]) -> list[dict[str, Any]]:
             "releases: dynamic sim s / their wall s"
             + (f", {th['dynamic_sim_s']:.1f} s" if (th := r.get("thaw_scene")) else ""),
         ),
-        _peer_target(r, "liggghts", 1.5, "LIGGGHTS plain contact, same slab"),
-        _peer_target(r, "yade", 9.0, "YADE CohFrict bonds, same slab"),
+        _peer_target(r, "liggghts", 1.5, "LIGGGHTS plain contact, same sc slab"),
+        _peer_target(r, "yade", 9.0, "YADE CohFrict bonds, same sc slab"),
         _target(
             "all cores / 1 thread, busy core",
             1.5,
@@ -113,8 +113,11 @@ def _peer_target(r: dict[str, Any], code: str, goal: float, note: str):
     doc = r.get("peers") or {}
     why = doc.get("skipped", {}).get(code)
     ratio = doc.get("ratios", {}).get(code)
+    hcp = doc.get("ratios_hcp", {}).get(code)
     n = doc.get("n")
     where = f"N = {n:,}, {doc.get('threads')} thr" if n else "no peers run"
+    if hcp is not None:
+        where += f"; {hcp:.2f} with snowslide's hcp pack"
     return _target(
         f"x {code} (p-steps/s ratio)", goal, ratio, True,
         f"{note}; {where}" + (f"; skipped: {why}" if why else ""),

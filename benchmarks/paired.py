@@ -94,6 +94,9 @@ def main(argv=None) -> int:
     p.add_argument("--n", type=int, default=48_000, help="slab particles")
     p.add_argument("--calls", type=int, default=60, help="paired calls per pass")
     p.add_argument("--threads", default="1,2", help="thread counts, e.g. 1,2")
+    p.add_argument(
+        "--lattice", choices=("hcp", "cubic"), default="hcp", help="the slab's lattice"
+    )
     a = p.parse_args(argv)
     try:
         threads = [int(t) for t in a.threads.split(",")]
@@ -102,7 +105,7 @@ def main(argv=None) -> int:
     if a.n < 1 or a.calls < 1 or min(threads) < 1:
         p.error("--n, --calls and --threads must be positive")
     sys.path.insert(0, str(renamed_copy(a.other_src.resolve())))
-    engine = slab_engine(a.n)
+    engine = slab_engine(a.n, a.lattice)
     engine.advance(10)
     state = kernel_state(engine.state)
     args = (engine._kmodel, engine._kparams, engine._klaws, state, engine._kwork)

@@ -7,15 +7,16 @@ Each round runs, back to back: LIGGGHTS (``mpirun -np T liggghts`` on
 ``benchmarks/peers/slab.liggghts``; the stepping time is the ``Loop time of``
 line of its second ``run``), YADE (``OMP_NUM_THREADS=T yade -n -x -jT`` on
 ``benchmarks/peers/slab_yade.py``; the ``wall`` of its ``RESULT`` line) and
-snowslide's own benchmark at the same N and steps (``measure_snowslide``).
-The best round of each code is kept, and the table gives particle-steps per
-second (N x steps / stepping seconds) and snowslide / peer for each peer.
-
-The peers' slab is simple cubic (NX x NY x NZ, ~2.9 contacts per particle);
-snowslide's bench slab of the same NX x NY x NZ is hcp (~5.5 bonds per
-particle): the same N, not the same number of pairs. A peer whose executable
-is not on PATH is skipped with one line; one that runs past ``--timeout`` is
-stopped and reported. See ``benchmarks/peers/README.md``.
+snowslide's own benchmark at the same N and steps (``measure_snowslide``)
+twice: on the peers' slab (simple cubic, NX x NY x NZ, ~2.9 bonds a particle,
+as the decks' ~2.9 contacts) and on its own default pack of the same NX x NY
+x NZ (hcp, ~5.5 bonds a particle: the same N, twice the pairs). The best
+round of each is kept, and the table gives particle-steps per second (N x
+steps / stepping seconds) and, for each peer, snowslide / peer on the same
+slab (``ratios``, the comparison) and on snowslide's hcp pack (``ratios_hcp``).
+A peer whose executable is not on PATH is skipped with one line; one that
+runs past ``--timeout`` is stopped and reported. See
+``benchmarks/peers/README.md``.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import sys
 import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from functools import partial
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -45,7 +47,8 @@ INSTALL = {  # executable -> what installs it (Debian)
     "mpirun": "apt-get install openmpi-bin",
     "yade": "apt-get install yade",
 }
-LATTICE = {"snowslide": "hcp", "liggghts": "sc", "yade": "sc"}
+LATTICE = {"snowslide": "sc", "snowslide_hcp": "hcp", "liggghts": "sc", "yade": "sc"}
+SNOWSLIDE = {"snowslide": "cubic", "snowslide_hcp": "hcp"}  # code -> bench --lattice
 LOOP_RE = re.compile(
     r"^Loop time of (?P<seconds>[-+.\deE]+) on (?P<procs>\d+) procs? "
     r"for (?P<steps>\d+) steps with (?P<atoms>\d+) atoms",
@@ -118,15 +121,17 @@ def _version(regex: re.Pattern, text: str) -> str:
     return m["v"] if m else "unknown"
 
 
-def ratios(results: dict[str, Result]) -> dict[str, float]:
-    """snowslide particle-steps/s over each peer's; peers without a result left out."""
-    if "snowslide" not in results:
+def ratios(results: dict[str, Result], ours: str = "snowslide") -> dict[str, float]:
+    """The particle-steps/s of snowslide's run ``ours`` (``snowslide``: the
+    peers' slab; ``snowslide_hcp``: its own pack) over each peer's; peers
+    without a result left out."""
+    if ours not in results:
         return {}
-    ours = results["snowslide"].particle_steps_per_s
+    rate = results[ours].particle_steps_per_s
     return {
-        code: ours / r.particle_steps_per_s
+        code: rate / r.particle_steps_per_s
         for code, r in results.items()
-        if code != "snowslide" and r.particle_steps_per_s > 0
+        if code not in SNOWSLIDE and r.particle_steps_per_s > 0
     }
 
 
@@ -203,8 +208,11 @@ def measure_yade(n: int, threads: int, steps: int, warm: int, timeout: float):
     )
 
 
-def measure_snowslide(n: int, threads: int, steps: int, timeout: float = 600.0):
-    """snowslide's own benchmark (``benchmarks/bench.py``) at N, threads, steps.
+def measure_snowslide(
+    n: int, threads: int, steps: int, timeout: float = 600.0, lattice: str = "cubic"
+):
+    """snowslide's own benchmark (``benchmarks/bench.py``) at N, threads, steps
+    on the slab of ``lattice`` (cubic: the peers'; hcp: snowslide's pack).
 
     The only place that knows the bench's command line and JSON layout.
     """
@@ -212,12 +220,13 @@ def measure_snowslide(n: int, threads: int, steps: int, timeout: float = 600.0):
         path = Path(tmp) / "bench.json"
         cmd = [sys.executable, str(HERE / "bench.py"), "--sizes", str(n)]
         cmd += ["--threads", str(threads), "--sizes-only", "--repeat", "1"]
+        cmd += ["--lattice", lattice]
         cmd += ["--steps", str(steps), "--breakdown", "0", "--json", str(path)]
         _run("snowslide bench", cmd, dict(os.environ), timeout, ROOT)
         size = json.loads(path.read_text(encoding="utf-8"))["sizes"][0]
     run = size["threads"][str(threads)]
     return Result(
-        "snowslide",
+        "snowslide" if lattice == "cubic" else "snowslide_hcp",
         size["n"],
         size["steps"],
         run["seconds"],
@@ -248,13 +257,21 @@ def run_all(args: argparse.Namespace) -> dict:
         "yade": lambda: measure_yade(
             args.n, args.threads, args.steps, args.warm, args.timeout
         ),
-        "snowslide": lambda: measure_snowslide(
-            args.n, args.threads, args.steps, args.timeout
-        ),
+        **{
+            code: partial(
+                measure_snowslide,
+                args.n,
+                args.threads,
+                args.steps,
+                args.timeout,
+                lattice=lattice,
+            )
+            for code, lattice in SNOWSLIDE.items()
+        },
     }
-    needs = {"liggghts": ("liggghts", "mpirun"), "yade": ("yade",), "snowslide": ()}
+    needs = {"liggghts": ("liggghts", "mpirun"), "yade": ("yade",)}
     skipped: dict[str, str] = {}
-    for code, exes in needs.items():
+    for code, exes in needs.items():  # snowslide needs nothing else
         why = missing(exes)
         if why:
             print(why, flush=True)
@@ -288,16 +305,21 @@ def run_all(args: argparse.Namespace) -> dict:
         "cpu_count": os.cpu_count(),
         "results": {c: asdict(r) for c, r in best.items()},
         "ratios": ratios(best),
+        "ratios_hcp": ratios(best, "snowslide_hcp"),
         "skipped": skipped,
         "lattice": {c: LATTICE[c] for c in best},
     }
 
 
 def format_table(doc: dict) -> str:
-    """The results as a plain-text table."""
-    rows = [("code", "lattice", "N", "steps", "seconds", "p-steps/s", "snowslide/peer")]
+    """The results as a plain-text table: each peer's ratio on the same slab
+    (snowslide on the peers' simple-cubic slab) and with snowslide on its hcp
+    pack."""
+    head = ("code", "lattice", "N", "steps", "seconds", "p-steps/s", "x same slab",
+            "x hcp")  # fmt: skip
+    rows = [head]
+    same, hcp = doc["ratios"], doc.get("ratios_hcp", {})
     for code, r in doc["results"].items():
-        ratio = doc["ratios"].get(code)
         rows.append(
             (
                 f"{code} {r['version']}".strip(),
@@ -306,7 +328,8 @@ def format_table(doc: dict) -> str:
                 str(r["steps"]),
                 f"{r['seconds']:.3f}",
                 f"{r['particle_steps_per_s']:.3g}",
-                "-" if ratio is None else f"{ratio:.2f}",
+                f"{same[code]:.2f}" if code in same else "-",
+                f"{hcp[code]:.2f}" if code in hcp else "-",
             )
         )
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
@@ -322,8 +345,9 @@ def format_table(doc: dict) -> str:
         f"{doc['cpu_count']} CPUs"
     )
     lines.append(
-        "same N; snowslide's slab is hcp (~5.5 bonds/particle), the peers' simple "
-        "cubic (~2.9 contacts/particle)"
+        "x same slab: snowslide on the peers' simple cubic slab (~2.9 bonds/particle, "
+        "their ~2.9 contacts); x hcp: snowslide on its own hcp pack of the same N "
+        "(~5.5 bonds/particle)"
     )
     if len({r["n"] for r in doc["results"].values()}) > 1:
         lines.append("the codes' N differ: compare particle-steps/s with care")

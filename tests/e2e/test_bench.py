@@ -75,8 +75,10 @@ def test_every_size_has_positive_finite_figures(bench):
             assert positive(run["particle_steps_per_s"]) and positive(run["seconds"])
         for key in ("bonds_per_particle", "speedup"):
             assert positive(s[key]), key
-        # Verlet rows hold only never-bonded pairs: none in an intact slab
-        assert s["neighbours_per_particle"] == 0.0
+        # Verlet rows hold only never-bonded pairs: in an intact slab the second
+        # neighbours (2 sqrt 2 r apart) that the 2 % jitter brings inside the
+        # reach 2 r + skin (skin 0.8 r): a few, far fewer than the bonds
+        assert 0.0 <= s["neighbours_per_particle"] < 0.5 * s["bonds_per_particle"]
         assert MEMORY_KEYS <= set(s["memory"])
         mem = s["memory"]
         assert positive(mem["arrays_bytes_per_particle"])

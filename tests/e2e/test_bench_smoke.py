@@ -51,6 +51,8 @@ def test_the_peers_run_or_are_skipped_with_a_line(smoke):
     proc, doc = smoke
     peers = doc["peers"]
     assert positive(peers["results"]["snowslide"]["particle_steps_per_s"])
+    assert positive(peers["results"]["snowslide_hcp"]["particle_steps_per_s"])
+    assert peers["lattice"]["snowslide"] == "sc"  # the peers' slab
     for code in PEERS:
         if code in peers["skipped"]:
             why = peers["skipped"][code]
@@ -61,6 +63,10 @@ def test_the_peers_run_or_are_skipped_with_a_line(smoke):
             ours = peers["results"]["snowslide"]["particle_steps_per_s"]
             assert peers["ratios"][code] == pytest.approx(
                 ours / r["particle_steps_per_s"]
+            )
+            hcp = peers["results"]["snowslide_hcp"]["particle_steps_per_s"]
+            assert peers["ratios_hcp"][code] == pytest.approx(
+                hcp / r["particle_steps_per_s"]
             )
     names = {t["name"]: t for t in doc["targets"]}
     for code in PEERS:

@@ -141,14 +141,22 @@ def test_ratio_is_snowslide_over_peer(peers):
         "snowslide": r("snowslide", 2.0e6),
     }
     assert peers.ratios(res) == {"liggghts": 0.25, "yade": 2.5}
+    res["snowslide_hcp"] = r("snowslide_hcp", 1.0e6)  # not a peer of itself
+    assert peers.ratios(res) == {"liggghts": 0.25, "yade": 2.5}
+    assert peers.ratios(res, "snowslide_hcp") == {"liggghts": 0.125, "yade": 1.25}
     del res["snowslide"]
     assert peers.ratios(res) == {}
 
 
 def test_absent_peer_is_skipped_and_the_rest_runs(peers, tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))  # neither liggghts nor yade there
-    ours = peers.Result("snowslide", 48_000, 10, 0.5, 48_000 * 10 / 0.5)
-    monkeypatch.setattr(peers, "measure_snowslide", lambda n, t, s, timeout: ours)
+    lattices = []
+
+    def ours(n, t, s, timeout, lattice):
+        lattices.append(lattice)
+        return peers.Result("snowslide", 48_000, 10, 0.5, 48_000 * 10 / 0.5)
+
+    monkeypatch.setattr(peers, "measure_snowslide", ours)
     out = tmp_path / "peers.json"
     assert peers.main(["--steps", "10", "--json", str(out)]) == 0
     doc = json.loads(out.read_text(encoding="utf-8"))
@@ -157,7 +165,9 @@ def test_absent_peer_is_skipped_and_the_rest_runs(peers, tmp_path, monkeypatch):
         "yade": "yade not found: apt-get install yade",
     }
     assert doc["results"]["snowslide"]["particle_steps_per_s"] == 960_000
-    assert doc["ratios"] == {}
+    assert lattices == ["cubic", "hcp"]  # the peers' slab, and snowslide's own
+    assert doc["lattice"] == {"snowslide": "sc", "snowslide_hcp": "hcp"}
+    assert doc["ratios"] == {} and doc["ratios_hcp"] == {}
 
 
 def test_missing_mpirun_names_its_package(peers, tmp_path, monkeypatch):
@@ -190,7 +200,16 @@ def test_snowslide_command_uses_flags_the_bench_has(peers, monkeypatch):
 
     monkeypatch.setattr(peers, "_run", fake_run)
     r = peers.measure_snowslide(48_000, 2, 200)
-    assert (r.n, r.steps, r.particle_steps_per_s) == (48_000, 200, 2.4e6)
+    assert (r.code, r.n, r.steps, r.particle_steps_per_s) == (
+        "snowslide",
+        48_000,
+        200,
+        2.4e6,
+    )
+    assert seen["cmd"][seen["cmd"].index("--lattice") + 1] == "cubic"
+    assert peers.measure_snowslide(48_000, 2, 200, lattice="hcp").code == (
+        "snowslide_hcp"
+    )
     help_text = subprocess.run(
         [sys.executable, str(peers.HERE / "bench.py"), "--help"],
         capture_output=True,
@@ -206,10 +225,12 @@ def test_table_shows_ratio_and_lattices(peers):
     res = {
         "yade": peers.Result("yade", 48_000, 1000, 60.0, 8.0e5, "2023.02a"),
         "snowslide": peers.Result("snowslide", 48_000, 1000, 24.0, 2.0e6),
+        "snowslide_hcp": peers.Result("snowslide_hcp", 48_000, 1000, 48.0, 1.0e6),
     }
     doc = {
         "results": {c: peers.asdict(r) for c, r in res.items()},
         "ratios": peers.ratios(res),
+        "ratios_hcp": peers.ratios(res, "snowslide_hcp"),
         "threads": 2,
         "rounds": 1,
         "load_avg_before": [1.0, 1.0, 1.0],
@@ -218,7 +239,9 @@ def test_table_shows_ratio_and_lattices(peers):
     }
     table = peers.format_table(doc)
     yade_row = next(line for line in table.splitlines() if "yade 2023.02a" in line)
-    assert yade_row.split()[-3:] == ["60.000", "8e+05", "2.50"]
+    assert yade_row.split()[-4:] == ["60.000", "8e+05", "2.50", "1.25"]
+    hcp_row = next(line for line in table.splitlines() if "snowslide_hcp" in line)
+    assert hcp_row.split()[1] == "hcp" and hcp_row.split()[-2:] == ["-", "-"]
     assert "hcp" in table and "simple cubic" in table
     assert "differ" not in table
 
