@@ -111,3 +111,18 @@ def test_a_trial_stops_at_a_failed_share(restore_threads):
 
     assert choice.advance(failing, 4 * th.PROBE_SHARE) == 3
     assert seen == [4]
+
+
+@needs_two
+def test_a_short_first_call_does_not_put_off_the_first_trial(restore_threads):
+    # the runner's first call is 8 steps (too few to share): the next call is
+    # a trial, not the one PROBE_EVERY calls later
+    choice = th.ThreadChoice(0, n_particles=10_000)
+    top = choice.current
+    steps: dict[int, int] = {}
+    step = counted_step({top: 4e-4, 1: 2e-5}, steps)
+    choice.advance(step, th.PROBE_SHARE // 2)
+    n = 4 * th.PROBE_SHARE
+    choice.advance(step, n)
+    assert choice.current == 1
+    assert steps[top] == th.PROBE_SHARE // 2 + n // th.PROBE_SHARE

@@ -44,13 +44,15 @@ class ThreadChoice:
     """The thread count of each stepping call: fixed when ``threads`` > 0 or
     the scene is small, else all cores or one, whichever is faster now.
 
-    Every PROBE_EVERY calls, a call is a trial: it steps a 1/PROBE_SHARE share
-    of its steps at each count, keeps the faster, and steps the rest at that
-    one. A trial thus costs at most that share at the slower count, however
-    much slower it is (all cores beside a busy process: a 1,500-particle slab
-    stepped 10x slower on both cores than on one, so a whole trial call at
-    that count cost as much as ten calls). A call too short to share runs
-    whole at the other count and is compared with the last call's time."""
+    Every PROBE_EVERY calls, and each call until both counts are timed (the
+    runner's first call is short), a call is a trial: it steps a
+    1/PROBE_SHARE share of its steps at each count, keeps the faster, and
+    steps the rest at that one. A trial thus costs at most that share at the
+    slower count, however much slower it is (beside a busy process the
+    1,500-particle slab stepped 10x slower on both cores than on one, so a
+    whole trial call at that count cost as much as ten calls). A call too
+    short to share runs whole at the other count and is compared with the
+    last call's time."""
 
     def __init__(self, threads: int, n_particles: int) -> None:
         self.current = set_threads(threads, n_particles)
@@ -78,7 +80,9 @@ class ThreadChoice:
         so a trial goes on to the rest only then."""
         import numba
 
-        trial = self.other != self.current and self.calls % PROBE_EVERY == 0
+        trial = self.other != self.current and (
+            self.calls % PROBE_EVERY == 0 or self.other not in self.per_step
+        )  # every PROBE_EVERY calls, and each call until the other count is timed
         self.calls += 1
         share = n_steps // PROBE_SHARE
         try:
