@@ -49,6 +49,7 @@ INSTALL = {  # executable -> what installs it (Debian)
 }
 LATTICE = {"snowslide": "sc", "snowslide_hcp": "hcp", "liggghts": "sc", "yade": "sc"}
 SNOWSLIDE = {"snowslide": "cubic", "snowslide_hcp": "hcp"}  # code -> bench --lattice
+CODE_OF_LATTICE = {lattice: code for code, lattice in SNOWSLIDE.items()}
 LOOP_RE = re.compile(
     r"^Loop time of (?P<seconds>[-+.\deE]+) on (?P<procs>\d+) procs? "
     r"for (?P<steps>\d+) steps with (?P<atoms>\d+) atoms",
@@ -226,7 +227,7 @@ def measure_snowslide(
         size = json.loads(path.read_text(encoding="utf-8"))["sizes"][0]
     run = size["threads"][str(threads)]
     return Result(
-        "snowslide" if lattice == "cubic" else "snowslide_hcp",
+        CODE_OF_LATTICE[lattice],
         size["n"],
         size["steps"],
         run["seconds"],
