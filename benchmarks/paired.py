@@ -8,7 +8,8 @@ OTHER_SRC (the ``src`` folder of another checkout, e.g. a ``git worktree``
 of the commit to compare), copied to a temporary folder as ``snowslide_b``
 with its imports renamed. Both versions' pass 1 (``pair_pass``) and pass 2
 (``finish_pass``) run on A's slab of N particles (each side with the law
-constants its own ``law_constants`` makes), alternating call by call,
+constants its own ``law_constants`` makes and the scratch of its own
+``work_arrays``), alternating call by call,
 at each thread count; the table gives each side's fastest and median call
 and B / A: the ratio of the fastest calls and the median of the call-by-call
 ratios. On a shared host whose speed drifts by a third within minutes, the
@@ -116,7 +117,10 @@ def main(argv=None) -> int:
     b_laws = b_box.kernel_laws(
         b_con.law_constants(engine.model, st.density, st.moisture, st.refrozen)
     )
-    args_b = args[:2] + (b_laws,) + args[3:]
+    # and B's scratch by B's own layout (its pass 2 reads its pass 1's slots)
+    m = engine.model
+    b_work = b_box.kernel_work(b_box.work_arrays(m.n, m.bonds.n, m.guards.n))
+    args_b = args[:2] + (b_laws, state, b_work)
     limit2 = rebuild_limit2(engine.model.skin)
     here = importlib.import_module("snowslide").__file__
     print(f"N = {a.n:,}, {int(engine.model.bonds.ptr[-1]):,} bonds; A = {here}")

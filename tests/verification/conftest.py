@@ -22,7 +22,7 @@ def make_engine(scenario: Scenario, x, dt: float = 1e-4, gravity: bool = True, *
 
 def arrays(eng: Engine) -> dict[str, np.ndarray]:
     """Every array of an engine by its old flat name: State, Model, bonds, the
-    law constants and the kernels' scratch (force, force_j, ...)."""
+    law constants and the kernels' scratch (force, load_j, ...)."""
     m = eng.model
     return {
         **eng.state.arrays(),

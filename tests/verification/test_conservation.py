@@ -79,5 +79,5 @@ def test_rigid_rotation_produces_no_bond_force():
     eng.advance(1)
     a = arrays(eng)
     scale = a["k_n"].max() * R  # a force of 1 r of stretch
-    assert np.abs(a["force_j"]).max() < 1e-9 * scale
+    assert np.abs(a["load_j"][:, :3]).max() < 1e-9 * scale
     assert np.abs(a["shear"]).max() < 1e-12

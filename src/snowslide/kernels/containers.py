@@ -62,7 +62,7 @@ STATE_FIELDS = (
     "guard_intact guard_load guard_peak"
 ).split()
 WORK_FIELDS = (
-    "force", "torque", "force_j", "torque_j", "guard_force", "guard_hit", "guard_broke"
+    "force", "torque", "load_j", "guard_force", "guard_hit", "guard_broke"
 )  # fmt: skip
 
 KModelType, KModel = _container(
@@ -221,8 +221,7 @@ def work_arrays(n: int, n_bonds: int, n_guards: int = 0) -> dict[str, np.ndarray
     return {
         "force": np.zeros((n, 3)),
         "torque": np.zeros((n, 3)),
-        "force_j": np.zeros((n_bonds, 3), dtype=np.float32),
-        "torque_j": np.zeros((n_bonds, 3), dtype=np.float32),
+        "load_j": np.zeros((n_bonds, 6), dtype=np.float32),
         "guard_force": np.zeros((ng, 3)),
         "guard_hit": np.full(ng, -1, dtype=np.int64),
         "guard_broke": np.full(n_guards, -1, dtype=np.int64),

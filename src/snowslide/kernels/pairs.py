@@ -56,7 +56,7 @@ Load = namedtuple("Load", ["force", "torque"])
 
 
 @njit(**JIT_INLINE)
-def take_pair(b, res, load, shear, force_j, torque_j):
+def take_pair(b, res, load, shear, load_j):
     """Bond b's pair force ``res`` (:data:`PairForce`) on its owner: the new
     spring to its slot, the far end's force and torque to its slots, and
     ``load`` (:data:`Load`) plus the owner's share. The far end's force
@@ -65,20 +65,21 @@ def take_pair(b, res, load, shear, force_j, torque_j):
     set_row(shear, b, res.spring)
     g0, g1, g2 = (np.float32(res.force[0]), np.float32(res.force[1]),
                   np.float32(res.force[2]))  # fmt: skip
-    force_j[b, 0], force_j[b, 1], force_j[b, 2] = -g0, -g1, -g2
+    load_j[b, 0], load_j[b, 1], load_j[b, 2] = -g0, -g1, -g2
     f = add(load.force, (np.float64(g0), np.float64(g1), np.float64(g2)))
     t = add(load.torque, scale(res.arm_a, res.couple))
-    set_row(torque_j, b, scale(res.arm_b, res.couple))
+    t0, t1, t2 = scale(res.arm_b, res.couple)
+    load_j[b, 3], load_j[b, 4], load_j[b, 5] = t0, t1, t2
     return Load(f, t)
 
 
 @njit(**JIT_INLINE)
 def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_length,
               k_n, eta_n, limit, cohesion, shear_ratio, bond_friction, contact, dt,
-              shear, intact, force_j, torque_j):  # fmt: skip
+              shear, intact, load_j):  # fmt: skip
     """``load`` (:data:`Load`) plus the bonds particle i (End ``a``) owns;
-    their far ends' force and torque go to the bonds' slots (force_j,
-    torque_j, float32). A broken bond's pair meets through ``contact``."""
+    their far ends' force and torque go to the bonds' slots (load_j,
+    float32). A broken bond's pair meets through ``contact``."""
     sqrt_ratio = math.sqrt(shear_ratio)  # eta_s / eta_n
     for q in range(bond_ptr[i], bond_ptr[i + 1]):
         b = np.uint64(q)  # unsigned indices skip the negative-index fix-up
@@ -96,7 +97,7 @@ def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_leng
                 res = contact_force(a, e, contact, dt, row(shear, b), reach)
         else:
             res = contact_force(a, e, contact, dt, row(shear, b), reach)
-        load = take_pair(b, res, load, shear, force_j, torque_j)
+        load = take_pair(b, res, load, shear, load_j)
     return load
 
 
@@ -264,7 +265,7 @@ def _held(out, k):
 
 @njit(**JIT_INLINE)
 def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
-               rest_length, contact, dt, shear, intact, force_j, torque_j):  # fmt: skip
+               rest_length, contact, dt, shear, intact, load_j):  # fmt: skip
     """:func:`own_bonds` with each intact bond's law read from its tile
     (``out``, bond q at q - b0): the same arithmetic in the same order. A
     particle all of whose bonds hold (the common case) takes a loop without
@@ -275,8 +276,7 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
         holds &= _holds(intact, out, q, b0)
     if holds:
         for q in range(lo, hi):
-            load = take_pair(np.uint64(q), _held(out, q - b0), load, shear, force_j,
-                             torque_j)  # fmt: skip
+            load = take_pair(np.uint64(q), _held(out, q - b0), load, shear, load_j)
         return load
     for q in range(lo, hi):
         b = np.uint64(q)
@@ -290,7 +290,7 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
                 intact[b] = False
                 shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
             res = contact_force(a, e, contact, dt, row(shear, b), reach)
-        load = take_pair(b, res, load, shear, force_j, torque_j)
+        load = take_pair(b, res, load, shear, load_j)
     return load
 
 
@@ -299,9 +299,10 @@ def pair_pass(model, params, laws, state, work):
     """Gravity, own bonds and Verlet contacts of every particle (pass 1).
 
     Writes work.force, work.torque (N, 3): on each particle from gravity, the
-    bonds it owns and its unbonded contacts [N], [N m]; work.force_j,
-    work.torque_j (B, 3) float32: of bond b on its end j (relative rounding
-    6e-8; half the memory and traffic of float64, the largest arrays of a run);
+    bonds it owns and its unbonded contacts [N], [N m]; work.load_j (B, 6)
+    float32: the force [N] and torque [N m] of bond b on its end j, in one row
+    (one stream of stores here and one row to load in pass 2; float32:
+    relative rounding 6e-8, half the memory and traffic of float64);
     state.shear, intact, nl_hist. fastmath "contract" only fuses a * b + c into
     one instruction: the same code runs every particle, so results do not
     depend on the thread count.
@@ -325,8 +326,7 @@ def pair_pass(model, params, laws, state, work):
     cohesion = laws.cohesion
     force = work.force
     torque = work.torque
-    force_j = work.force_j
-    torque_j = work.torque_j
+    load_j = work.load_j
     dt = params.dt
     gz = params.gz
     shear_ratio = params.shear_ratio
@@ -367,7 +367,7 @@ def pair_pass(model, params, laws, state, work):
                         i, a, load, b0, out, x=x, v=v, omega=omega, radius=radius,
                         mass=mass, bond_ptr=bond_ptr, bond_j=bond_j,
                         rest_length=rest_length, contact=contact, dt=dt, shear=shear,
-                        intact=intact, force_j=force_j, torque_j=torque_j,
+                        intact=intact, load_j=load_j,
                     )  # fmt: skip
                     load = verlet_contacts(
                         i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
@@ -386,7 +386,7 @@ def pair_pass(model, params, laws, state, work):
                     k_n=k_n, eta_n=eta_n, limit=limit, cohesion=cohesion,
                     shear_ratio=shear_ratio, bond_friction=bond_friction,
                     contact=contact, dt=dt, shear=shear, intact=intact,
-                    force_j=force_j, torque_j=torque_j,
+                    load_j=load_j,
                 )  # fmt: skip
                 load = verlet_contacts(
                     i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,

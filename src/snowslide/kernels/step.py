@@ -35,19 +35,19 @@ Advanced = namedtuple("Advanced", ["steps", "status", "rebuilds", "nl_ptr", "nl_
 
 
 @njit(**JIT_INLINE)
-def gather_far_ends(i, force, torque, in_ptr, in_bond, force_j, torque_j):
+def gather_far_ends(i, force, torque, in_ptr, in_bond, load_j):
     """Force and torque on particle i from pass 1 plus the bonds whose far
     end it is (through the CSR in_ptr / in_bond, in bond order)."""
     f0, f1, f2 = force[i, 0], force[i, 1], force[i, 2]
     t0, t1, t2 = torque[i, 0], torque[i, 1], torque[i, 2]
     for q in range(in_ptr[i], in_ptr[i + 1]):
         b = np.uint64(in_bond[np.uint64(q)])  # unsigned: no negative-index fix-up
-        f0 += np.float64(force_j[b, 0])
-        f1 += np.float64(force_j[b, 1])
-        f2 += np.float64(force_j[b, 2])
-        t0 += np.float64(torque_j[b, 0])
-        t1 += np.float64(torque_j[b, 1])
-        t2 += np.float64(torque_j[b, 2])
+        f0 += np.float64(load_j[b, 0])
+        f1 += np.float64(load_j[b, 1])
+        f2 += np.float64(load_j[b, 2])
+        t0 += np.float64(load_j[b, 3])
+        t1 += np.float64(load_j[b, 4])
+        t2 += np.float64(load_j[b, 5])
     return Load((f0, f1, f2), (t0, t1, t2))
 
 
@@ -138,8 +138,7 @@ def finish_pass(model, params, laws, state, work, limit2):
     adhesion = laws.adhesion
     force = work.force
     torque = work.torque
-    force_j = work.force_j
-    torque_j = work.torque_j
+    load_j = work.load_j
     dt = params.dt
     roof_law = RoofLaw(
         params.roof_k,
@@ -163,7 +162,7 @@ def finish_pass(model, params, laws, state, work, limit2):
         lo, hi = chunk(c, n_chunks, in_ptr, in_ptr, 8)
         for ii in range(lo, hi):
             i = np.uint64(ii)  # unsigned: no negative-index fix-up
-            load = gather_far_ends(i, force, torque, in_ptr, in_bond, force_j, torque_j)
+            load = gather_far_ends(i, force, torque, in_ptr, in_bond, load_j)
             touch = roof_contact(
                 i, load.force, x=x, v=v, radius=radius, mass=mass, adhesion=adhesion,
                 origin=origin, up=up, across=across, normal=normal, length=length,
