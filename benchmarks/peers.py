@@ -14,9 +14,10 @@ x NZ (hcp, ~5.5 bonds a particle: the same N, twice the pairs). The best
 round of each is kept, and the table gives particle-steps per second (N x
 steps / stepping seconds) and, for each peer, snowslide / peer on the same
 slab (``ratios``, the comparison) and on snowslide's hcp pack (``ratios_hcp``).
-A peer whose executable is not on PATH is skipped with one line; one that
-runs past ``--timeout`` is stopped and reported. See
-``benchmarks/peers/README.md``.
+Each round's own same-slab ratios (``round_ratios``) show how far a slow
+spell of the host moved them. A peer whose executable is not on PATH is
+skipped with one line; one that runs past ``--timeout`` is stopped and
+reported. See ``benchmarks/peers/README.md``.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import json
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -134,6 +136,18 @@ def ratios(results: dict[str, Result], ours: str = "snowslide") -> dict[str, flo
         for code, r in results.items()
         if code not in SNOWSLIDE and r.particle_steps_per_s > 0
     }
+
+
+def round_ratios(rounds: list[dict[str, Result]]) -> dict[str, list[float]]:
+    """snowslide (on the peers' slab) over each peer, round by round: the two
+    ran minutes apart, so a slow spell of the host shows as a round's spread
+    rather than in a best-of pairing of different moments. A round in which
+    either code has no result is left out of that peer's list."""
+    out: dict[str, list[float]] = {}
+    for results in rounds:
+        for code, r in ratios(results).items():
+            out.setdefault(code, []).append(r)
+    return out
 
 
 def _run(name: str, cmd: list[str], env: dict, timeout: float, cwd: Path) -> str:
@@ -278,8 +292,10 @@ def run_all(args: argparse.Namespace) -> dict:
             print(why, flush=True)
             skipped[code] = why
     best: dict[str, Result] = {}
+    rounds: list[dict[str, Result]] = []
     load_before = os.getloadavg()
     for k in range(args.rounds):
+        rounds.append({})
         for code, measure in codes.items():
             if code in skipped:
                 continue
@@ -291,6 +307,7 @@ def run_all(args: argparse.Namespace) -> dict:
                 skipped[code] = str(exc)
                 continue
             _say(f"  {r.particle_steps_per_s:.3g} particle-steps/s")
+            rounds[-1][code] = r
             if (
                 code not in best
                 or r.particle_steps_per_s > best[code].particle_steps_per_s
@@ -307,6 +324,7 @@ def run_all(args: argparse.Namespace) -> dict:
         "results": {c: asdict(r) for c, r in best.items()},
         "ratios": ratios(best),
         "ratios_hcp": ratios(best, "snowslide_hcp"),
+        "round_ratios": round_ratios(rounds),
         "skipped": skipped,
         "lattice": {c: LATTICE[c] for c in best},
     }
@@ -350,6 +368,13 @@ def format_table(doc: dict) -> str:
         "their ~2.9 contacts); x hcp: snowslide on its own hcp pack of the same N "
         "(~5.5 bonds/particle)"
     )
+    for code, each in doc.get("round_ratios", {}).items():
+        if len(each) > 1:
+            lines.append(
+                f"x same slab round by round, {code}: "
+                + ", ".join(f"{x:.2f}" for x in each)
+                + f" (median {statistics.median(each):.2f})"
+            )
     if len({r["n"] for r in doc["results"].values()}) > 1:
         lines.append("the codes' N differ: compare particle-steps/s with care")
     return "\n".join(lines)

@@ -148,6 +148,32 @@ def test_ratio_is_snowslide_over_peer(peers):
     assert peers.ratios(res) == {}
 
 
+def test_round_ratios_pair_each_round_and_skip_a_round_without_a_peer(peers):
+    def res(code, rate):
+        return peers.Result(code, 48_000, 10, 1.0, rate)
+
+    rounds = [
+        {"liggghts": res("liggghts", 4.0e6), "snowslide": res("snowslide", 6.0e6)},
+        {"liggghts": res("liggghts", 5.0e6), "snowslide": res("snowslide", 5.0e6),
+         "yade": res("yade", 1.0e6)},
+        {"yade": res("yade", 2.0e6)},  # snowslide failed this round
+    ]  # fmt: skip
+    assert peers.round_ratios(rounds) == {"liggghts": [1.5, 1.0], "yade": [5.0]}
+    doc = {
+        "results": {c: peers.asdict(r) for c, r in rounds[1].items()},
+        "ratios": peers.ratios(rounds[1]),
+        "round_ratios": peers.round_ratios(rounds),
+        "threads": 2,
+        "rounds": 3,
+        "load_avg_before": [1.0, 1.0, 1.0],
+        "load_avg_after": [2.0, 2.0, 2.0],
+        "cpu_count": 2,
+    }
+    table = peers.format_table(doc)
+    assert "round by round, liggghts: 1.50, 1.00 (median 1.25)" in table
+    assert "round by round, yade" not in table  # one round: nothing to spread
+
+
 def test_absent_peer_is_skipped_and_the_rest_runs(peers, tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))  # neither liggghts nor yade there
     lattices = []
@@ -168,6 +194,7 @@ def test_absent_peer_is_skipped_and_the_rest_runs(peers, tmp_path, monkeypatch):
     assert lattices == ["cubic", "hcp"]  # the peers' slab, and snowslide's own
     assert doc["lattice"] == {"snowslide": "sc", "snowslide_hcp": "hcp"}
     assert doc["ratios"] == {} and doc["ratios_hcp"] == {}
+    assert doc["round_ratios"] == {}
 
 
 def test_missing_mpirun_names_its_package(peers, tmp_path, monkeypatch):
