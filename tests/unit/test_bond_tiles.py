@@ -62,7 +62,7 @@ def test_a_tile_is_the_scalar_law_to_rounding():
     for m in (TILE, TILE - 3, 1):  # the vector body and its scalar remainder
         buf = _inputs(rng, m)
         out = np.zeros(TILE_OUT * TILE)
-        bond_tile(buf, out, m, 0.5, 0.3, 1e-4)
+        bond_tile(buf, out, m, 0.5, 0.3, 1e-4, False)
         o = out.reshape(TILE_OUT, TILE)
         for k in range(m):
             res = _scalar(buf, k)
@@ -73,6 +73,33 @@ def test_a_tile_is_the_scalar_law_to_rounding():
             scale = np.abs(want).max() + 1e-300
             np.testing.assert_allclose(o[:11, k], want, rtol=RTOL, atol=RTOL * scale)
     assert held > 20 and broke > 20  # both outcomes were tested
+
+
+def test_equal_radii_take_the_same_bits_without_the_radius_rows():
+    """With every radius equal the tile takes the contact point at d / 2
+    (r / (r + r) is 0.5 exactly) and reads no radius row: the same bits as
+    the rows of equal radii give, whatever those rows hold."""
+    rng = np.random.default_rng(7)
+    for m in (TILE, TILE - 5, 1):
+        buf = _inputs(rng, m)  # radii rows all 0.03
+        rows = np.zeros(TILE_OUT * TILE)
+        bond_tile(buf.copy(), rows, m, 0.5, 0.3, 1e-4, False)
+        junk = buf.copy()
+        junk[12 * TILE : 14 * TILE] = np.nan  # not read
+        equal = np.zeros(TILE_OUT * TILE)
+        bond_tile(junk, equal, m, 0.5, 0.3, 1e-4, True)
+        assert np.array_equal(rows, equal)
+
+
+def test_radius_uniform_says_whether_every_radius_is_the_same():
+    from snowslide.kernels.containers import param_values
+
+    eng, _ = _hub_scene(True)  # a hub of 5 r among particles of r
+    assert param_values(eng.model, 1e-4)["radius_uniform"] == 0.0
+    sc = Scenario()
+    x = np.array([[0.0, 20.0, 50.0], [0.06, 20.0, 50.0]])
+    scene = custom_scene(sc, x, radius=np.full(2, 0.03), density=300.0)
+    assert param_values(scene.model, 1e-4)["radius_uniform"] == 1.0
 
 
 def _hub_scene(hub_first: bool):

@@ -52,7 +52,8 @@ MODEL_FIELDS = (
 PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
     "contact_kt_ratio roof_k roof_zeta roof_kt_ratio mu_static mu_kinetic "
-    "ground_k ground_zeta ground_mu ground_yield skin tgrid_inv_cell"
+    "ground_k ground_zeta ground_mu ground_yield skin tgrid_inv_cell "
+    "radius_uniform"
 ).split()
 LAW_FIELDS = ("k_n", "eta_n", "limit", "cohesion", "adhesion")
 STATE_FIELDS = (
@@ -180,6 +181,9 @@ def param_values(model, dt: float) -> dict[str, float]:
         "ground_yield": g.yield_stress,
         "skin": model.skin,
         "tgrid_inv_cell": 1.0 / model.triangle_cell,  # the kernel multiplies
+        # 1: every radius is the same, so a bond's contact point halves it
+        # (r / (r + r) is 0.5 exactly) and pass 1's tiles skip the radii
+        "radius_uniform": float(np.all(model.radius == model.radius[:1])),
     }
     return {f: float(values[f]) for f in PARAM_FIELDS}
 

@@ -136,8 +136,25 @@ def _at(r, k):
     return np.uint64(r * TILE + k)
 
 
+@njit(**JIT_INLINE)
+def _tile_frame(buf, k, r_a, r_b):
+    """physics.bonds.bond_frame of tile bond k, its ends' radii r_a, r_b, to
+    rows 22-30 of ``buf``."""
+    T = TILE
+    a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), r_a, 1.0)
+    e = End((buf[k], buf[T + k], buf[2 * T + k]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+            r_b, 1.0)  # fmt: skip
+    u = (buf[19 * T + k], buf[20 * T + k], buf[21 * T + k])
+    fr = bond_frame(a, e, u)
+    buf[22 * T + k] = fr.d
+    buf[23 * T + k], buf[24 * T + k], buf[25 * T + k] = fr.n
+    buf[26 * T + k] = fr.arm_a
+    buf[27 * T + k] = fr.arm_b
+    buf[28 * T + k], buf[29 * T + k], buf[30 * T + k] = fr.u
+
+
 @njit(**JIT, fastmath={"contract"})
-def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
+def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
     """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``,
     outputs ``out`` (1-D, row r of bond k at r * TILE + k). The loop reads and
     writes only these two arrays, at constant row offsets, so LLVM vectorises
@@ -148,20 +165,17 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
     The frames of all the tile's bonds come first, in a loop of their own
     (physics.bonds.bond_frame: every square root and division of the law);
     the rest of the law is then products and sums that wait on no long chain
-    of their own bond."""
+    of their own bond. ``uniform``: every radius of the pack is the same, so
+    each contact point halves its bond (r / (r + r) is 0.5 exactly, the same
+    bits) and the radius rows 12-13 are neither gathered nor read."""
     T = TILE
     sqrt_ratio = math.sqrt(shear_ratio)
-    for k in range(m):  # the frames first: their roots and divisions overlap
-        a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), buf[12 * T + k], 1.0)
-        e = End((buf[k], buf[T + k], buf[2 * T + k]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                buf[13 * T + k], 1.0)  # fmt: skip
-        u = (buf[19 * T + k], buf[20 * T + k], buf[21 * T + k])
-        fr = bond_frame(a, e, u)
-        buf[22 * T + k] = fr.d
-        buf[23 * T + k], buf[24 * T + k], buf[25 * T + k] = fr.n
-        buf[26 * T + k] = fr.arm_a
-        buf[27 * T + k] = fr.arm_b
-        buf[28 * T + k], buf[29 * T + k], buf[30 * T + k] = fr.u
+    if uniform:  # the frames first: their roots and divisions overlap
+        for k in range(m):  # equal radii: r / (r + r) = 1 / (1 + 1) = 0.5 exactly
+            _tile_frame(buf, k, 1.0, 1.0)
+    else:
+        for k in range(m):
+            _tile_frame(buf, k, buf[12 * T + k], buf[13 * T + k])
     for k in range(m):
         a = End(
             (0.0, 0.0, 0.0),
@@ -191,7 +205,7 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt):
 
 @njit(**JIT_INLINE)
 def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length, k_n,
-                eta_n, limit, cohesion, shear):  # fmt: skip
+                eta_n, limit, cohesion, shear, uniform):  # fmt: skip
     """The inputs of bond_tile for the bonds particles p0..p1 - 1 own. The
     bonds' own values (L0, constants, spring) are contiguous: each row is
     copied (the float32 constants widened) in a loop of its own (LLVM copies
@@ -230,7 +244,6 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
             dx0, dx1, dx2 = x[j, 0] - xi0, x[j, 1] - xi1, x[j, 2] - xi2
             dv0, dv1, dv2 = v[j, 0] - vi0, v[j, 1] - vi1, v[j, 2] - vi2
             wj0, wj1, wj2 = omega[j, 0], omega[j, 1], omega[j, 2]
-            rj = radius[j]
             k = q - b0
             buf[_at(0, k)] = dx0
             buf[_at(1, k)] = dx1
@@ -244,8 +257,9 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
             buf[_at(9, k)] = wj0
             buf[_at(10, k)] = wj1
             buf[_at(11, k)] = wj2
-            buf[_at(12, k)] = ri
-            buf[_at(13, k)] = rj
+            if not uniform:  # equal radii: bond_tile does not read them
+                buf[_at(12, k)] = ri
+                buf[_at(13, k)] = radius[j]
 
 
 @njit(**JIT_INLINE)
@@ -331,6 +345,7 @@ def pair_pass(model, params, laws, state, work):
     gz = params.gz
     shear_ratio = params.shear_ratio
     bond_friction = params.bond_friction
+    uniform = params.radius_uniform != 0.0
     contact = ContactLaw(
         params.contact_k,
         params.contact_zeta,
@@ -357,8 +372,10 @@ def pair_pass(model, params, laws, state, work):
                     p0, p1, buf, x=x, v=v, omega=omega, radius=radius,
                     bond_ptr=bond_ptr, bond_j=bond_j, rest_length=rest_length,
                     k_n=k_n, eta_n=eta_n, limit=limit, cohesion=cohesion, shear=shear,
+                    uniform=uniform,
                 )  # fmt: skip
-                bond_tile(buf, out, bond_ptr[p1] - b0, shear_ratio, bond_friction, dt)
+                bond_tile(buf, out, bond_ptr[p1] - b0, shear_ratio, bond_friction, dt,
+                          uniform)  # fmt: skip
                 for ii in range(p0, p1):
                     i = np.uint64(ii)  # unsigned: no negative-index fix-up
                     a = _end(x, v, omega, radius, mass, i)
