@@ -39,7 +39,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_measure import DT, BenchError, in_subprocess  # noqa: E402
+from bench_measure import DT, LATTICES, BenchError, in_subprocess  # noqa: E402
 from bench_report import evaluate_targets, print_report  # noqa: E402
 
 EXIT_FAILED = 1
@@ -96,7 +96,7 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--lattice",
-        choices=("hcp", "cubic"),
+        choices=LATTICES,
         default="hcp",
         help="the slab's lattice: hcp (snowslide's default pack, ~5.5 bonds a "
         "particle; default) or cubic (the peers' decks' slab, ~2.9)",

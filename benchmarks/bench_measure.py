@@ -22,6 +22,8 @@ from pathlib import Path
 from typing import Any
 
 DT = 1.0e-4  # [s] fixed step of every benchmark slab
+# the slab lattices (snowpack.lattice): hcp, snowslide's pack; cubic, the peers'
+LATTICES = ("hcp", "cubic")
 KB = 1024
 # particles -> (nx along the eave, ny along the slope, nz layers)
 SHAPES: dict[int, tuple[int, int, int]] = {

@@ -34,7 +34,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from bench_measure import slab_engine
+from bench_measure import LATTICES, slab_engine
 from snowslide.kernels.containers import kernel_state
 from snowslide.kernels.step import rebuild_limit2
 
@@ -96,7 +96,7 @@ def main(argv=None) -> int:
     p.add_argument("--calls", type=int, default=60, help="paired calls per pass")
     p.add_argument("--threads", default="1,2", help="thread counts, e.g. 1,2")
     p.add_argument(
-        "--lattice", choices=("hcp", "cubic"), default="hcp", help="the slab's lattice"
+        "--lattice", choices=LATTICES, default="hcp", help="the slab's lattice"
     )
     a = p.parse_args(argv)
     try:

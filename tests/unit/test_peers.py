@@ -148,6 +148,21 @@ def test_ratio_is_snowslide_over_peer(peers):
     assert peers.ratios(res) == {}
 
 
+def _table_doc(peers, results, rounds=1, **extra):
+    """A peers.json document of ``results`` on 2 threads and 2 CPUs, as
+    format_table reads it."""
+    return {
+        "results": {c: peers.asdict(r) for c, r in results.items()},
+        "ratios": peers.ratios(results),
+        "threads": 2,
+        "rounds": rounds,
+        "load_avg_before": [1.0, 1.0, 1.0],
+        "load_avg_after": [2.0, 2.0, 2.0],
+        "cpu_count": 2,
+        **extra,
+    }
+
+
 def test_round_ratios_pair_each_round_and_skip_a_round_without_a_peer(peers):
     def res(code, rate):
         return peers.Result(code, 48_000, 10, 1.0, rate)
@@ -159,16 +174,7 @@ def test_round_ratios_pair_each_round_and_skip_a_round_without_a_peer(peers):
         {"yade": res("yade", 2.0e6)},  # snowslide failed this round
     ]  # fmt: skip
     assert peers.round_ratios(rounds) == {"liggghts": [1.5, 1.0], "yade": [5.0]}
-    doc = {
-        "results": {c: peers.asdict(r) for c, r in rounds[1].items()},
-        "ratios": peers.ratios(rounds[1]),
-        "round_ratios": peers.round_ratios(rounds),
-        "threads": 2,
-        "rounds": 3,
-        "load_avg_before": [1.0, 1.0, 1.0],
-        "load_avg_after": [2.0, 2.0, 2.0],
-        "cpu_count": 2,
-    }
+    doc = _table_doc(peers, rounds[1], 3, round_ratios=peers.round_ratios(rounds))
     table = peers.format_table(doc)
     assert "round by round, liggghts: 1.50, 1.00 (median 1.25)" in table
     assert "round by round, yade" not in table  # one round: nothing to spread
@@ -254,16 +260,7 @@ def test_table_shows_ratio_and_lattices(peers):
         "snowslide": peers.Result("snowslide", 48_000, 1000, 24.0, 2.0e6),
         "snowslide_hcp": peers.Result("snowslide_hcp", 48_000, 1000, 48.0, 1.0e6),
     }
-    doc = {
-        "results": {c: peers.asdict(r) for c, r in res.items()},
-        "ratios": peers.ratios(res),
-        "ratios_hcp": peers.ratios(res, "snowslide_hcp"),
-        "threads": 2,
-        "rounds": 1,
-        "load_avg_before": [1.0, 1.0, 1.0],
-        "load_avg_after": [2.0, 2.0, 2.0],
-        "cpu_count": 2,
-    }
+    doc = _table_doc(peers, res, ratios_hcp=peers.ratios(res, "snowslide_hcp"))
     table = peers.format_table(doc)
     yade_row = next(line for line in table.splitlines() if "yade 2023.02a" in line)
     assert yade_row.split()[-4:] == ["60.000", "8e+05", "2.50", "1.25"]
@@ -278,3 +275,15 @@ def test_shape_matches_the_bench_slab(peers):
     nx, ny, nz = peer_shape = peers.peer_shape(10_000)
     # the rule rounds ny and nx to integers: within a few percent of n
     assert abs(nx * ny * nz - 10_000) < 0.05 * 10_000, peer_shape
+
+
+def test_bench_lattices_are_the_scenarios_and_peers_runs_each(peers):
+    """bench.py's and paired.py's ``--lattice`` choices (bench_measure.LATTICES)
+    are the values ``snowpack.lattice`` accepts, and peers.py runs each."""
+    from typing import get_args
+
+    from snowslide.config.sections import Snowpack
+
+    lattices = sys.modules["bench_measure"].LATTICES  # imported by peers.py
+    assert lattices == get_args(Snowpack.model_fields["lattice"].annotation)
+    assert sorted(peers.SNOWSLIDE.values()) == sorted(lattices)
