@@ -8,7 +8,9 @@ tiles in every chunk, the default thaw scene had one pair's force 1 ulp
 apart at its first release (compiled code may fuse a * b + c differently
 where the law is inlined into a larger loop); its chunks now hold too few
 bonds for tiles (kernels.pairs.MIN_TILED) and it runs the scalar law. The
-tests hold the tiles to rounding: 1e-13 relative.
+tests hold the tiles to rounding: 1e-13 relative. Where every radius is the
+same the tiles take the spins' sum and give one torque for both ends, an
+accepted change of rounding from the general tiles, held to a shaken run.
 """
 
 from __future__ import annotations
@@ -75,20 +77,76 @@ def test_a_tile_is_the_scalar_law_to_rounding():
     assert held > 20 and broke > 20  # both outcomes were tested
 
 
-def test_equal_radii_take_the_same_bits_without_the_radius_rows():
+def test_a_uniform_tile_is_the_scalar_law_to_rounding():
     """With every radius equal the tile takes the contact point at d / 2
-    (r / (r + r) is 0.5 exactly) and reads no radius row: the same bits as
-    the rows of equal radii give, whatever those rows hold."""
+    (r / (r + r) is 0.5 exactly), the spins' sum (rows 6-8) for the two
+    spins and gives the torque on either end, (d / 2) couple, in rows 3-5;
+    it reads no radius row and no far-end spin row. The scalar law on the
+    same bonds agrees to rounding: (d / 2)(w_i + w_j) is (d / 2) w_i +
+    (d / 2) w_j to ~1e-16 of the spins' terms."""
     rng = np.random.default_rng(7)
+    T = TILE
+    held = 0
     for m in (TILE, TILE - 5, 1):
         buf = _inputs(rng, m)  # radii rows all 0.03
-        rows = np.zeros(TILE_OUT * TILE)
-        bond_tile(buf.copy(), rows, m, 0.5, 0.3, 1e-4, False)
-        junk = buf.copy()
-        junk[12 * TILE : 14 * TILE] = np.nan  # not read
-        equal = np.zeros(TILE_OUT * TILE)
-        bond_tile(junk, equal, m, 0.5, 0.3, 1e-4, True)
-        assert np.array_equal(rows, equal)
+        uni = buf.copy()
+        uni[6 * T : 9 * T] = buf[6 * T : 9 * T] + buf[9 * T : 12 * T]
+        uni[9 * T : 14 * T] = np.nan  # not read
+        out = np.zeros(TILE_OUT * T)
+        bond_tile(uni, out, m, 0.5, 0.3, 1e-4, True)
+        o = out.reshape(TILE_OUT, T)
+        for k in range(m):
+            res = _scalar(buf, k)
+            assert o[11, k] == (1.0 if res.acting else 0.0)
+            assert res.arm_a == res.arm_b  # d / 2 exactly: one torque for both
+            held += res.acting
+            tau = res.arm_a * np.asarray(res.couple)
+            want = np.concatenate([res.force, tau, res.spring])
+            got = np.concatenate([o[0:6, k], o[8:11, k]])
+            scale = np.abs(want).max() + 1e-300
+            np.testing.assert_allclose(got, want, rtol=RTOL, atol=RTOL * scale)
+    assert held > 20
+
+
+def _shaken_cube(uniform: float):
+    """A bonded cube of 16^3 equal particles, shaken, whose kernels take the
+    uniform tiles (``uniform`` 1) or the general ones (0)."""
+    from snowslide.kernels.containers import PARAM_FIELDS, KParams, param_values
+
+    sc = Scenario().with_overrides({"bonds.stiffness": 1.0e4})
+    r = 0.03
+    g = np.stack(np.meshgrid(*(np.arange(16),) * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = 1.98 * r * g + [5.0, 20.0, 50.0]
+    rng = np.random.default_rng(7)
+    scene = custom_scene(sc, x, v=rng.normal(0.0, 0.6, x.shape),
+                         radius=np.full(len(x), r), density=300.0)  # fmt: skip
+    scene.state.omega[:] = rng.normal(0.0, 30.0, x.shape)
+    eng = Engine(scene.model, scene.state, 1e-4)
+    values = param_values(eng.model, eng.dt)
+    assert values["radius_uniform"] == 1.0
+    values["radius_uniform"] = uniform
+    eng._kparams = KParams(*(values[f] for f in PARAM_FIELDS))
+    return eng
+
+
+def test_the_uniform_tiles_move_a_shaken_pack_as_the_general_ones():
+    """The accepted change of rounding, over a violent run: 300 steps of a
+    shaken bonded cube (some of its bonds break) through the uniform tiles
+    and through the general ones break the same bonds and end within 1e-7
+    of the largest velocity. Measured: 1.7e-9, the rounding of the spin sum
+    and of the torque's sum (1e-16) grown by the shaken pack's chaos; the
+    far ends' float32 slots already round each bond's force by 6e-8 every
+    step."""
+    runs = {}
+    for uniform in (1.0, 0.0):
+        eng = _shaken_cube(uniform)
+        assert all(_tiled(eng, [0, len(eng.state.x) - 1]))
+        eng.advance(300)
+        runs[uniform] = (eng.state.intact.copy(), eng.state.v.copy())
+    (ia, va), (ib, vb) = runs[1.0], runs[0.0]
+    assert (~ia).sum() > 100  # the shaking breaks bonds
+    assert np.array_equal(ia, ib)
+    np.testing.assert_allclose(va, vb, rtol=0, atol=1e-7 * np.abs(va).max())
 
 
 def test_radius_uniform_says_whether_every_radius_is_the_same():

@@ -74,6 +74,19 @@ def take_pair(b, res, load, shear, load_j):
 
 
 @njit(**JIT_INLINE)
+def take_tau(b, force, tau, spring, load, shear, load_j):
+    """:func:`take_pair` of a bond between equal radii: its contact point
+    halves it (arm_a = arm_b = d / 2 exactly), so the couple turns both ends
+    alike and the tile gives the torque ``tau`` = arm * couple itself."""
+    set_row(shear, b, spring)
+    g0, g1, g2 = np.float32(force[0]), np.float32(force[1]), np.float32(force[2])
+    load_j[b, 0], load_j[b, 1], load_j[b, 2] = -g0, -g1, -g2
+    load_j[b, 3], load_j[b, 4], load_j[b, 5] = tau
+    f = add(load.force, (np.float64(g0), np.float64(g1), np.float64(g2)))
+    return Load(f, add(load.torque, tau))
+
+
+@njit(**JIT_INLINE)
 def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_length,
               k_n, eta_n, limit, cohesion, shear_ratio, bond_friction, contact, dt,
               shear, intact, load_j):  # fmt: skip
@@ -126,6 +139,8 @@ TILE = 64
 TILE_IN = 31  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, L0, k_n, eta_n, limit,
 # F_a, u (3); then the frame bond_tile computes: d, n (3), arm_a, arm_b, u (3)
 TILE_OUT = 12  # force (3), couple (3), arm_a, arm_b, spring (3), acting
+# (uniform tiles, every radius the same: rows 6-8 in are w_i + w_j and rows
+# 3-5 out the torque on either end, (d / 2) couple; bond_tile's docstring)
 MIN_TILED = 2 * TILE  # bonds of a chunk that pay for its tile's allocation
 
 
@@ -153,6 +168,34 @@ def _tile_frame(buf, k, r_a, r_b):
     buf[28 * T + k], buf[29 * T + k], buf[30 * T + k] = fr.u
 
 
+@njit(**JIT_INLINE)
+def _uniform_law(buf, out, m, shear_ratio, bond_friction, dt):
+    """bond_tile's law where every radius is the same: the contact point
+    halves each bond, so both ends' spins turn it alike and the tile holds
+    their sum (rows 6-8: the spin term is (d / 2)(w_i + w_j) x n), and the
+    torque on either end is (d / 2) couple (rows 3-5); rows 6-7 and 9-13 of
+    the general tile are not used."""
+    T = TILE
+    sqrt_ratio = math.sqrt(shear_ratio)
+    zero = (0.0, 0.0, 0.0)
+    for k in range(m):
+        a = End(zero, zero, (buf[6 * T + k], buf[7 * T + k], buf[8 * T + k]), 1.0, 1.0)
+        e = End((buf[k], buf[T + k], buf[2 * T + k]),
+                (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]), zero, 1.0,
+                1.0)  # fmt: skip
+        fr = Frame(buf[22 * T + k], (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]),
+                   buf[26 * T + k], buf[27 * T + k],
+                   (buf[28 * T + k], buf[29 * T + k], buf[30 * T + k]))  # fmt: skip
+        kn, en = buf[15 * T + k], buf[16 * T + k]
+        springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
+        strength = BondStrength(buf[17 * T + k], buf[18 * T + k], bond_friction)
+        res = bond_force_in_frame(a, e, fr, buf[14 * T + k], springs, strength, dt)
+        out[k], out[T + k], out[2 * T + k] = res.force
+        out[3 * T + k], out[4 * T + k], out[5 * T + k] = scale(res.arm_a, res.couple)
+        out[8 * T + k], out[9 * T + k], out[10 * T + k] = res.spring
+        out[11 * T + k] = 1.0 if res.acting else 0.0
+
+
 @njit(**JIT, fastmath={"contract"})
 def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
     """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``,
@@ -166,8 +209,13 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
     (physics.bonds.bond_frame: every square root and division of the law);
     the rest of the law is then products and sums that wait on no long chain
     of their own bond. ``uniform``: every radius of the pack is the same, so
-    each contact point halves its bond (r / (r + r) is 0.5 exactly, the same
-    bits) and the radius rows 12-13 are neither gathered nor read."""
+    each contact point halves its bond (r / (r + r) is 0.5 exactly) and the
+    tile is smaller (:func:`_uniform_law`): no radius rows, the spins' sum
+    for the two spins, and one torque for both ends in place of the couple
+    and its two arms. That changes the rounding of the spin term and of the
+    owner's torque sum (~1e-16 of their terms; tests/unit/test_bond_tiles.py
+    holds a shaken run to it) and saves 4 % of pass 1 on the simple-cubic
+    slab, 9 % on the hcp one."""
     T = TILE
     sqrt_ratio = math.sqrt(shear_ratio)
     if uniform:  # the frames first: their roots and divisions overlap
@@ -176,6 +224,9 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
     else:
         for k in range(m):
             _tile_frame(buf, k, buf[12 * T + k], buf[13 * T + k])
+    if uniform:
+        _uniform_law(buf, out, m, shear_ratio, bond_friction, dt)
+        return
     for k in range(m):
         a = End(
             (0.0, 0.0, 0.0),
@@ -212,7 +263,8 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
     them in blocks, ~4 % of pass 1 on the 48,000 slab). Then each bond's
     far-end values are loaded before any is stored (the stores into ``buf``
     could alias the state's arrays for all LLVM knows: loads after a store
-    would be made again), and i's once for all its bonds."""
+    would be made again), and i's once for all its bonds. ``uniform``: the
+    rows of _uniform_law (the spins' sum; no far-end spin, no radii)."""
     T = TILE
     b0, b1 = bond_ptr[p0], bond_ptr[p1]
     m = b1 - b0
@@ -251,13 +303,17 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length,
             buf[_at(3, k)] = dv0
             buf[_at(4, k)] = dv1
             buf[_at(5, k)] = dv2
-            buf[_at(6, k)] = wi0
-            buf[_at(7, k)] = wi1
-            buf[_at(8, k)] = wi2
-            buf[_at(9, k)] = wj0
-            buf[_at(10, k)] = wj1
-            buf[_at(11, k)] = wj2
-            if not uniform:  # equal radii: bond_tile does not read them
+            if uniform:  # equal radii: the spins' sum (_uniform_law)
+                buf[_at(6, k)] = wi0 + wj0
+                buf[_at(7, k)] = wi1 + wj1
+                buf[_at(8, k)] = wi2 + wj2
+            else:
+                buf[_at(6, k)] = wi0
+                buf[_at(7, k)] = wi1
+                buf[_at(8, k)] = wi2
+                buf[_at(9, k)] = wj0
+                buf[_at(10, k)] = wj1
+                buf[_at(11, k)] = wj2
                 buf[_at(12, k)] = ri
                 buf[_at(13, k)] = radius[j]
 
@@ -278,16 +334,30 @@ def _held(out, k):
 
 
 @njit(**JIT_INLINE)
+def _take_held_tau(b, k, out, load, shear, load_j):
+    """take_tau of tile bond k (bond b), which holds, of a uniform tile."""
+    force = (out[_at(0, k)], out[_at(1, k)], out[_at(2, k)])
+    tau = (out[_at(3, k)], out[_at(4, k)], out[_at(5, k)])
+    spring = (out[_at(8, k)], out[_at(9, k)], out[_at(10, k)])
+    return take_tau(b, force, tau, spring, load, shear, load_j)
+
+
+@njit(**JIT_INLINE)
 def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
-               rest_length, contact, dt, shear, intact, load_j):  # fmt: skip
+               rest_length, contact, dt, shear, intact, load_j, uniform):  # fmt: skip
     """:func:`own_bonds` with each intact bond's law read from its tile
-    (``out``, bond q at q - b0): the same arithmetic in the same order. A
-    particle all of whose bonds hold (the common case) takes a loop without
-    the contact law, whose registers then hold its sums."""
+    (``out``, bond q at q - b0): the same arithmetic in the same order (a
+    ``uniform`` tile: its torque row, :func:`take_tau`). A particle all of
+    whose bonds hold (the common case) takes a loop without the contact
+    law, whose registers then hold its sums."""
     lo, hi = bond_ptr[i], bond_ptr[i + 1]
     holds = True
     for q in range(lo, hi):
         holds &= _holds(intact, out, q, b0)
+    if holds and uniform:
+        for q in range(lo, hi):
+            load = _take_held_tau(np.uint64(q), q - b0, out, load, shear, load_j)
+        return load
     if holds:
         for q in range(lo, hi):
             load = take_pair(np.uint64(q), _held(out, q - b0), load, shear, load_j)
@@ -295,6 +365,9 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
     for q in range(lo, hi):
         b = np.uint64(q)
         k = q - b0
+        if _holds(intact, out, q, b0) and uniform:
+            load = _take_held_tau(b, k, out, load, shear, load_j)
+            continue
         if _holds(intact, out, q, b0):
             res = _held(out, k)
         else:
@@ -384,7 +457,7 @@ def pair_pass(model, params, laws, state, work):
                         i, a, load, b0, out, x=x, v=v, omega=omega, radius=radius,
                         mass=mass, bond_ptr=bond_ptr, bond_j=bond_j,
                         rest_length=rest_length, contact=contact, dt=dt, shear=shear,
-                        intact=intact, load_j=load_j,
+                        intact=intact, load_j=load_j, uniform=uniform,
                     )  # fmt: skip
                     load = verlet_contacts(
                         i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
