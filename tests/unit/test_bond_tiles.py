@@ -29,6 +29,8 @@ RTOL = 1e-13  # rounding of ~100 operations, each to 1.1e-16
 
 
 def _inputs(rng, m):
+    """A tile's gathered rows and its bonds' own values (L0, k_n, eta_n,
+    limit, F_a: the slices bond_tile reads in place)."""
     T = TILE
     buf = np.zeros(TILE_IN * T)
     d = rng.normal(0.0, 0.06, (3, m))
@@ -36,25 +38,29 @@ def _inputs(rng, m):
     buf[3 * T : 6 * T].reshape(3, T)[:, :m] = rng.normal(0.0, 0.5, (3, m))
     buf[6 * T : 12 * T].reshape(6, T)[:, :m] = rng.normal(0.0, 3.0, (6, m))
     buf[12 * T : 14 * T] = 0.03
-    buf[14 * T : 15 * T][:m] = np.linalg.norm(d, axis=0) * rng.uniform(0.95, 1.05, m)
-    buf[15 * T : 16 * T] = 1e4
-    buf[16 * T : 17 * T] = 2.0
-    buf[17 * T : 18 * T] = rng.uniform(0.001, 0.2, T)  # some break, some hold
-    buf[18 * T : 19 * T] = rng.uniform(0.1, 10.0, T)
     u = rng.normal(0.0, 3e-4, (3, m))  # large turns too: both branches of the turn
     u[:, rng.uniform(size=m) < 0.1] = 0.0
-    buf[19 * T : 22 * T].reshape(3, T)[:, :m] = u
-    return buf
+    buf[14 * T : 17 * T].reshape(3, T)[:, :m] = u
+    rest = np.linalg.norm(d, axis=0) * rng.uniform(0.95, 1.05, m)
+    own = (
+        rest,
+        np.full(m, 1e4, dtype=np.float32),
+        np.full(m, 2.0, dtype=np.float32),
+        rng.uniform(0.001, 0.2, m).astype(np.float32),  # some break, some hold
+        rng.uniform(0.1, 10.0, m).astype(np.float32),
+    )
+    return buf, own
 
 
-def _scalar(buf, k, dt=1e-4):
+def _scalar(buf, own, k, dt=1e-4):
     T = TILE
     col = buf.reshape(TILE_IN, T)[:, k]
+    rest, k_n, eta_n, limit, cohesion = (float(a[k]) for a in own)
     a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), tuple(col[6:9]), col[12], 1.0)
     e = End(tuple(col[0:3]), tuple(col[3:6]), tuple(col[9:12]), col[13], 1.0)
-    springs = BondSprings(col[15], 0.5 * col[15], col[16], np.sqrt(0.5) * col[16])
-    res = bond_force(a, e, col[14], springs, BondStrength(col[17], col[18], 0.3), dt,
-                     tuple(col[19:22]))  # fmt: skip
+    springs = BondSprings(k_n, 0.5 * k_n, eta_n, np.sqrt(0.5) * eta_n)
+    res = bond_force(a, e, rest, springs, BondStrength(limit, cohesion, 0.3), dt,
+                     tuple(col[14:17]))  # fmt: skip
     return res
 
 
@@ -62,12 +68,12 @@ def test_a_tile_is_the_scalar_law_to_rounding():
     rng = np.random.default_rng(5)
     held = broke = 0
     for m in (TILE, TILE - 3, 1):  # the vector body and its scalar remainder
-        buf = _inputs(rng, m)
+        buf, own = _inputs(rng, m)
         out = np.zeros(TILE_OUT * TILE)
-        bond_tile(buf, out, m, 0.5, 0.3, 1e-4, False)
+        bond_tile(buf, out, m, own, 0.5, 0.3, 1e-4, False)
         o = out.reshape(TILE_OUT, TILE)
         for k in range(m):
-            res = _scalar(buf, k)
+            res = _scalar(buf, own, k)
             assert o[11, k] == (1.0 if res.acting else 0.0)
             held, broke = held + res.acting, broke + (not res.acting)
             want = np.concatenate([res.force, res.couple, [res.arm_a, res.arm_b],
@@ -88,15 +94,15 @@ def test_a_uniform_tile_is_the_scalar_law_to_rounding():
     T = TILE
     held = 0
     for m in (TILE, TILE - 5, 1):
-        buf = _inputs(rng, m)  # radii rows all 0.03
+        buf, own = _inputs(rng, m)  # radii rows all 0.03
         uni = buf.copy()
         uni[6 * T : 9 * T] = buf[6 * T : 9 * T] + buf[9 * T : 12 * T]
         uni[9 * T : 14 * T] = np.nan  # not read
         out = np.zeros(TILE_OUT * T)
-        bond_tile(uni, out, m, 0.5, 0.3, 1e-4, True)
+        bond_tile(uni, out, m, own, 0.5, 0.3, 1e-4, True)
         o = out.reshape(TILE_OUT, T)
         for k in range(m):
-            res = _scalar(buf, k)
+            res = _scalar(buf, own, k)
             assert o[11, k] == (1.0 if res.acting else 0.0)
             assert res.arm_a == res.arm_b  # d / 2 exactly: one torque for both
             held += res.acting

@@ -134,10 +134,11 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
 
 
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
-# (TILE_IN + TILE_OUT rows of float64) stay in L1 (22 KB)
+# (TILE_IN + TILE_OUT rows of float64) stay in L1 (19 KB)
 TILE = 64
-TILE_IN = 31  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, L0, k_n, eta_n, limit,
-# F_a, u (3); then the frame bond_tile computes: d, n (3), arm_a, arm_b, u (3)
+TILE_IN = 26  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, u (3); then the
+# frame bond_tile computes: d, n (3), arm_a, arm_b, u (3). The bonds' own L0,
+# k_n, eta_n, limit and F_a the law reads from their arrays' slices (``own``)
 TILE_OUT = 12  # force (3), couple (3), arm_a, arm_b, spring (3), acting
 # (uniform tiles, every radius the same: rows 6-8 in are w_i + w_j and rows
 # 3-5 out the torque on either end, (d / 2) couple; bond_tile's docstring)
@@ -159,23 +160,24 @@ def _tile_frame(buf, k, r_a, r_b):
     a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), r_a, 1.0)
     e = End((buf[k], buf[T + k], buf[2 * T + k]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
             r_b, 1.0)  # fmt: skip
-    u = (buf[19 * T + k], buf[20 * T + k], buf[21 * T + k])
+    u = (buf[14 * T + k], buf[15 * T + k], buf[16 * T + k])
     fr = bond_frame(a, e, u)
-    buf[22 * T + k] = fr.d
-    buf[23 * T + k], buf[24 * T + k], buf[25 * T + k] = fr.n
-    buf[26 * T + k] = fr.arm_a
-    buf[27 * T + k] = fr.arm_b
-    buf[28 * T + k], buf[29 * T + k], buf[30 * T + k] = fr.u
+    buf[17 * T + k] = fr.d
+    buf[18 * T + k], buf[19 * T + k], buf[20 * T + k] = fr.n
+    buf[21 * T + k] = fr.arm_a
+    buf[22 * T + k] = fr.arm_b
+    buf[23 * T + k], buf[24 * T + k], buf[25 * T + k] = fr.u
 
 
 @njit(**JIT_INLINE)
-def _uniform_law(buf, out, m, shear_ratio, bond_friction, dt):
+def _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt):
     """bond_tile's law where every radius is the same: the contact point
     halves each bond, so both ends' spins turn it alike and the tile holds
     their sum (rows 6-8: the spin term is (d / 2)(w_i + w_j) x n), and the
     torque on either end is (d / 2) couple (rows 3-5); rows 6-7 and 9-13 of
     the general tile are not used."""
     T = TILE
+    rest, k_n, eta_n, limit, cohesion = own
     sqrt_ratio = math.sqrt(shear_ratio)
     zero = (0.0, 0.0, 0.0)
     for k in range(m):
@@ -183,13 +185,14 @@ def _uniform_law(buf, out, m, shear_ratio, bond_friction, dt):
         e = End((buf[k], buf[T + k], buf[2 * T + k]),
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]), zero, 1.0,
                 1.0)  # fmt: skip
-        fr = Frame(buf[22 * T + k], (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]),
-                   buf[26 * T + k], buf[27 * T + k],
-                   (buf[28 * T + k], buf[29 * T + k], buf[30 * T + k]))  # fmt: skip
-        kn, en = buf[15 * T + k], buf[16 * T + k]
+        fr = Frame(buf[17 * T + k], (buf[18 * T + k], buf[19 * T + k], buf[20 * T + k]),
+                   buf[21 * T + k], buf[22 * T + k],
+                   (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]))  # fmt: skip
+        kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
         springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
-        strength = BondStrength(buf[17 * T + k], buf[18 * T + k], bond_friction)
-        res = bond_force_in_frame(a, e, fr, buf[14 * T + k], springs, strength, dt)
+        strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
+                                bond_friction)  # fmt: skip
+        res = bond_force_in_frame(a, e, fr, rest[k], springs, strength, dt)
         out[k], out[T + k], out[2 * T + k] = res.force
         out[3 * T + k], out[4 * T + k], out[5 * T + k] = scale(res.arm_a, res.couple)
         out[8 * T + k], out[9 * T + k], out[10 * T + k] = res.spring
@@ -197,12 +200,17 @@ def _uniform_law(buf, out, m, shear_ratio, bond_friction, dt):
 
 
 @njit(**JIT, fastmath={"contract"})
-def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
-    """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``,
-    outputs ``out`` (1-D, row r of bond k at r * TILE + k). The loop reads and
-    writes only these two arrays, at constant row offsets, so LLVM vectorises
-    it (4 bonds per AVX2 instruction; it does not where the loop reads the
-    state's arrays: their aliasing with the stores cannot be checked). End a
+def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
+    """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``
+    and ``own`` (the slices, from the tile's first bond, of the bonds' L0,
+    k_n, eta_n, limit and F_a), outputs ``out`` (1-D, row r of bond k at
+    r * TILE + k). Each loop stores into one array only, at constant row
+    offsets, so LLVM vectorises it (4 bonds per AVX2 instruction) behind a
+    few runtime checks that it overlaps none it reads; it does not where the
+    loop reads the state's many arrays inlined into the pass (the checks
+    would be too many). Reading ``own`` in place of copies of it into the
+    tile made pass 1 1.05-1.07x faster on the simple-cubic slab, 1.02x on
+    hcp (the same bits). End a
     is at the origin at rest: bond_force uses only b.x - a.x and b.v - a.v,
     which the gather made, so the arithmetic is the scalar law's, bit for bit.
     The frames of all the tile's bonds come first, in a loop of their own
@@ -217,6 +225,7 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
     holds a shaken run to it) and saves 4 % of pass 1 on the simple-cubic
     slab, 9 % on the hcp one."""
     T = TILE
+    rest, k_n, eta_n, limit, cohesion = own
     sqrt_ratio = math.sqrt(shear_ratio)
     if uniform:  # the frames first: their roots and divisions overlap
         for k in range(m):  # equal radii: r / (r + r) = 1 / (1 + 1) = 0.5 exactly
@@ -225,7 +234,7 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
         for k in range(m):
             _tile_frame(buf, k, buf[12 * T + k], buf[13 * T + k])
     if uniform:
-        _uniform_law(buf, out, m, shear_ratio, bond_friction, dt)
+        _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt)
         return
     for k in range(m):
         a = End(
@@ -239,13 +248,14 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]),
                 (buf[9 * T + k], buf[10 * T + k], buf[11 * T + k]), buf[13 * T + k],
                 1.0)  # fmt: skip
-        fr = Frame(buf[22 * T + k], (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]),
-                   buf[26 * T + k], buf[27 * T + k],
-                   (buf[28 * T + k], buf[29 * T + k], buf[30 * T + k]))  # fmt: skip
-        kn, en = buf[15 * T + k], buf[16 * T + k]
+        fr = Frame(buf[17 * T + k], (buf[18 * T + k], buf[19 * T + k], buf[20 * T + k]),
+                   buf[21 * T + k], buf[22 * T + k],
+                   (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]))  # fmt: skip
+        kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
         springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
-        strength = BondStrength(buf[17 * T + k], buf[18 * T + k], bond_friction)
-        res = bond_force_in_frame(a, e, fr, buf[14 * T + k], springs, strength, dt)
+        strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
+                                bond_friction)  # fmt: skip
+        res = bond_force_in_frame(a, e, fr, rest[k], springs, strength, dt)
         out[k], out[T + k], out[2 * T + k] = res.force
         out[3 * T + k], out[4 * T + k], out[5 * T + k] = res.couple
         out[6 * T + k] = res.arm_a
@@ -255,35 +265,23 @@ def bond_tile(buf, out, m, shear_ratio, bond_friction, dt, uniform):
 
 
 @njit(**JIT_INLINE)
-def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, rest_length, k_n,
-                eta_n, limit, cohesion, shear, uniform):  # fmt: skip
-    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own. The
-    bonds' own values (L0, constants, spring) are contiguous: each row is
-    copied (the float32 constants widened) in a loop of its own (LLVM copies
-    them in blocks, ~4 % of pass 1 on the 48,000 slab). Then each bond's
-    far-end values are loaded before any is stored (the stores into ``buf``
-    could alias the state's arrays for all LLVM knows: loads after a store
-    would be made again), and i's once for all its bonds. ``uniform``: the
-    rows of _uniform_law (the spins' sum; no far-end spin, no radii)."""
+def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, shear, uniform):
+    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own: their
+    springs (contiguous), then each bond's far-end values, all loaded before
+    any is stored (the stores into ``buf`` could alias the state's arrays
+    for all LLVM knows: loads after a store would be made again), and i's
+    once for all its bonds. ``uniform``: the rows of _uniform_law (the
+    spins' sum; no far-end spin, no radii). The bonds' own L0 and constants
+    are not copied: bond_tile reads them from their arrays (``own``)."""
     T = TILE
     b0, b1 = bond_ptr[p0], bond_ptr[p1]
     m = b1 - b0
-    for k in range(m):  # the bonds' own values: contiguous, copied as blocks
-        buf[14 * T + k] = rest_length[b0 + k]
-    for k in range(m):
-        buf[15 * T + k] = np.float64(k_n[b0 + k])
-    for k in range(m):
-        buf[16 * T + k] = np.float64(eta_n[b0 + k])
-    for k in range(m):
-        buf[17 * T + k] = np.float64(limit[b0 + k])
-    for k in range(m):
-        buf[18 * T + k] = np.float64(cohesion[b0 + k])
     for k in range(m):
         b = np.uint64(b0 + k)
         u0, u1, u2 = shear[b, 0], shear[b, 1], shear[b, 2]
-        buf[19 * T + k] = u0
-        buf[20 * T + k] = u1
-        buf[21 * T + k] = u2
+        buf[14 * T + k] = u0
+        buf[15 * T + k] = u1
+        buf[16 * T + k] = u2
     for ii in range(p0, p1):
         i = np.uint64(ii)
         xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
@@ -443,11 +441,12 @@ def pair_pass(model, params, laws, state, work):
                     p1 += 1
                 gather_tile(
                     p0, p1, buf, x=x, v=v, omega=omega, radius=radius,
-                    bond_ptr=bond_ptr, bond_j=bond_j, rest_length=rest_length,
-                    k_n=k_n, eta_n=eta_n, limit=limit, cohesion=cohesion, shear=shear,
-                    uniform=uniform,
+                    bond_ptr=bond_ptr, bond_j=bond_j, shear=shear, uniform=uniform,
                 )  # fmt: skip
-                bond_tile(buf, out, bond_ptr[p1] - b0, shear_ratio, bond_friction, dt,
+                b1 = bond_ptr[p1]
+                own = (rest_length[b0:b1], k_n[b0:b1], eta_n[b0:b1], limit[b0:b1],
+                       cohesion[b0:b1])  # fmt: skip
+                bond_tile(buf, out, b1 - b0, own, shear_ratio, bond_friction, dt,
                           uniform)  # fmt: skip
                 for ii in range(p0, p1):
                     i = np.uint64(ii)  # unsigned: no negative-index fix-up
