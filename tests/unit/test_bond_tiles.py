@@ -30,7 +30,7 @@ RTOL = 1e-13  # rounding of ~100 operations, each to 1.1e-16
 
 def _inputs(rng, m):
     """A tile's gathered rows and its bonds' own values (L0, k_n, eta_n,
-    limit, F_a: the slices bond_tile reads in place)."""
+    limit, F_a, the springs: the slices bond_tile reads in place)."""
     T = TILE
     buf = np.zeros(TILE_IN * T)
     d = rng.normal(0.0, 0.06, (3, m))
@@ -38,16 +38,16 @@ def _inputs(rng, m):
     buf[3 * T : 6 * T].reshape(3, T)[:, :m] = rng.normal(0.0, 0.5, (3, m))
     buf[6 * T : 12 * T].reshape(6, T)[:, :m] = rng.normal(0.0, 3.0, (6, m))
     buf[12 * T : 14 * T] = 0.03
-    u = rng.normal(0.0, 3e-4, (3, m))  # large turns too: both branches of the turn
-    u[:, rng.uniform(size=m) < 0.1] = 0.0
-    buf[14 * T : 17 * T].reshape(3, T)[:, :m] = u
+    u = rng.normal(0.0, 3e-4, (m, 3))  # large turns too: both branches of the turn
+    u[rng.uniform(size=m) < 0.1] = 0.0
     rest = np.linalg.norm(d, axis=0) * rng.uniform(0.95, 1.05, m)
     own = (
         rest,
         np.full(m, 1e4, dtype=np.float32),
         np.full(m, 2.0, dtype=np.float32),
-        rng.uniform(0.001, 0.2, m).astype(np.float32),  # some break, some hold
+        rng.uniform(0.0005, 0.1, m).astype(np.float32),  # some break, some hold
         rng.uniform(0.1, 10.0, m).astype(np.float32),
+        u.reshape(-1),  # the springs' rows of state.shear, flat
     )
     return buf, own
 
@@ -55,12 +55,12 @@ def _inputs(rng, m):
 def _scalar(buf, own, k, dt=1e-4):
     T = TILE
     col = buf.reshape(TILE_IN, T)[:, k]
-    rest, k_n, eta_n, limit, cohesion = (float(a[k]) for a in own)
+    rest, k_n, eta_n, limit, cohesion = (float(a[k]) for a in own[:5])
     a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), tuple(col[6:9]), col[12], 1.0)
     e = End(tuple(col[0:3]), tuple(col[3:6]), tuple(col[9:12]), col[13], 1.0)
     springs = BondSprings(k_n, 0.5 * k_n, eta_n, np.sqrt(0.5) * eta_n)
     res = bond_force(a, e, rest, springs, BondStrength(limit, cohesion, 0.3), dt,
-                     tuple(col[14:17]))  # fmt: skip
+                     tuple(own[5][3 * k : 3 * k + 3]))  # fmt: skip
     return res
 
 

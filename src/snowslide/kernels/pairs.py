@@ -136,9 +136,9 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
 # (TILE_IN + TILE_OUT rows of float64) stay in L1 (19 KB)
 TILE = 64
-TILE_IN = 26  # dx, dv, omega_i, omega_j (3 each), r_i, r_j, u (3); then the
-# frame bond_tile computes: d, n (3), arm_a, arm_b, u (3). The bonds' own L0,
-# k_n, eta_n, limit and F_a the law reads from their arrays' slices (``own``)
+TILE_IN = 23  # dx, dv, omega_i, omega_j (3 each), r_i, r_j; then the frame
+# bond_tile computes: d, n (3), arm_a, arm_b, u (3). The bonds' own L0, k_n,
+# eta_n, limit, F_a and spring it reads from their arrays' slices (``own``)
 TILE_OUT = 12  # force (3), couple (3), arm_a, arm_b, spring (3), acting
 # (uniform tiles, every radius the same: rows 6-8 in are w_i + w_j and rows
 # 3-5 out the torque on either end, (d / 2) couple; bond_tile's docstring)
@@ -153,20 +153,21 @@ def _at(r, k):
 
 
 @njit(**JIT_INLINE)
-def _tile_frame(buf, k, r_a, r_b):
-    """physics.bonds.bond_frame of tile bond k, its ends' radii r_a, r_b, to
-    rows 22-30 of ``buf``."""
+def _tile_frame(buf, k, r_a, r_b, u_flat):
+    """physics.bonds.bond_frame of tile bond k, its ends' radii r_a, r_b, its
+    spring from ``u_flat`` (the tile's bonds' rows of state.shear, flat), to
+    rows 14-22 of ``buf``."""
     T = TILE
     a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), r_a, 1.0)
     e = End((buf[k], buf[T + k], buf[2 * T + k]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
             r_b, 1.0)  # fmt: skip
-    u = (buf[14 * T + k], buf[15 * T + k], buf[16 * T + k])
+    u = (u_flat[3 * k], u_flat[3 * k + 1], u_flat[3 * k + 2])
     fr = bond_frame(a, e, u)
-    buf[17 * T + k] = fr.d
-    buf[18 * T + k], buf[19 * T + k], buf[20 * T + k] = fr.n
-    buf[21 * T + k] = fr.arm_a
-    buf[22 * T + k] = fr.arm_b
-    buf[23 * T + k], buf[24 * T + k], buf[25 * T + k] = fr.u
+    buf[14 * T + k] = fr.d
+    buf[15 * T + k], buf[16 * T + k], buf[17 * T + k] = fr.n
+    buf[18 * T + k] = fr.arm_a
+    buf[19 * T + k] = fr.arm_b
+    buf[20 * T + k], buf[21 * T + k], buf[22 * T + k] = fr.u
 
 
 @njit(**JIT_INLINE)
@@ -177,7 +178,7 @@ def _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt):
     torque on either end is (d / 2) couple (rows 3-5); rows 6-7 and 9-13 of
     the general tile are not used."""
     T = TILE
-    rest, k_n, eta_n, limit, cohesion = own
+    rest, k_n, eta_n, limit, cohesion, _ = own
     sqrt_ratio = math.sqrt(shear_ratio)
     zero = (0.0, 0.0, 0.0)
     for k in range(m):
@@ -185,9 +186,9 @@ def _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt):
         e = End((buf[k], buf[T + k], buf[2 * T + k]),
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]), zero, 1.0,
                 1.0)  # fmt: skip
-        fr = Frame(buf[17 * T + k], (buf[18 * T + k], buf[19 * T + k], buf[20 * T + k]),
-                   buf[21 * T + k], buf[22 * T + k],
-                   (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]))  # fmt: skip
+        fr = Frame(buf[14 * T + k], (buf[15 * T + k], buf[16 * T + k], buf[17 * T + k]),
+                   buf[18 * T + k], buf[19 * T + k],
+                   (buf[20 * T + k], buf[21 * T + k], buf[22 * T + k]))  # fmt: skip
         kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
         springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
         strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
@@ -225,14 +226,14 @@ def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
     holds a shaken run to it) and saves 4 % of pass 1 on the simple-cubic
     slab, 9 % on the hcp one."""
     T = TILE
-    rest, k_n, eta_n, limit, cohesion = own
+    rest, k_n, eta_n, limit, cohesion, u_flat = own
     sqrt_ratio = math.sqrt(shear_ratio)
     if uniform:  # the frames first: their roots and divisions overlap
         for k in range(m):  # equal radii: r / (r + r) = 1 / (1 + 1) = 0.5 exactly
-            _tile_frame(buf, k, 1.0, 1.0)
+            _tile_frame(buf, k, 1.0, 1.0, u_flat)
     else:
         for k in range(m):
-            _tile_frame(buf, k, buf[12 * T + k], buf[13 * T + k])
+            _tile_frame(buf, k, buf[12 * T + k], buf[13 * T + k], u_flat)
     if uniform:
         _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt)
         return
@@ -248,9 +249,9 @@ def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]),
                 (buf[9 * T + k], buf[10 * T + k], buf[11 * T + k]), buf[13 * T + k],
                 1.0)  # fmt: skip
-        fr = Frame(buf[17 * T + k], (buf[18 * T + k], buf[19 * T + k], buf[20 * T + k]),
-                   buf[21 * T + k], buf[22 * T + k],
-                   (buf[23 * T + k], buf[24 * T + k], buf[25 * T + k]))  # fmt: skip
+        fr = Frame(buf[14 * T + k], (buf[15 * T + k], buf[16 * T + k], buf[17 * T + k]),
+                   buf[18 * T + k], buf[19 * T + k],
+                   (buf[20 * T + k], buf[21 * T + k], buf[22 * T + k]))  # fmt: skip
         kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
         springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
         strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
@@ -265,23 +266,15 @@ def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
 
 
 @njit(**JIT_INLINE)
-def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, shear, uniform):
-    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own: their
-    springs (contiguous), then each bond's far-end values, all loaded before
-    any is stored (the stores into ``buf`` could alias the state's arrays
-    for all LLVM knows: loads after a store would be made again), and i's
-    once for all its bonds. ``uniform``: the rows of _uniform_law (the
-    spins' sum; no far-end spin, no radii). The bonds' own L0 and constants
-    are not copied: bond_tile reads them from their arrays (``own``)."""
-    T = TILE
-    b0, b1 = bond_ptr[p0], bond_ptr[p1]
-    m = b1 - b0
-    for k in range(m):
-        b = np.uint64(b0 + k)
-        u0, u1, u2 = shear[b, 0], shear[b, 1], shear[b, 2]
-        buf[14 * T + k] = u0
-        buf[15 * T + k] = u1
-        buf[16 * T + k] = u2
+def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, uniform):
+    """The inputs of bond_tile for the bonds particles p0..p1 - 1 own: each
+    bond's far-end values, all loaded before any is stored (the stores into
+    ``buf`` could alias the state's arrays for all LLVM knows: loads after a
+    store would be made again), and i's once for all its bonds.
+    ``uniform``: the rows of _uniform_law (the spins' sum; no far-end spin,
+    no radii). The bonds' own L0, constants and springs are not copied:
+    bond_tile reads them from their arrays (``own``)."""
+    b0 = bond_ptr[p0]
     for ii in range(p0, p1):
         i = np.uint64(ii)
         xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
@@ -412,6 +405,7 @@ def pair_pass(model, params, laws, state, work):
     force = work.force
     torque = work.torque
     load_j = work.load_j
+    shear_flat = shear.reshape(-1)  # (B * 3,): its rows, flat, for the tiles
     dt = params.dt
     gz = params.gz
     shear_ratio = params.shear_ratio
@@ -441,11 +435,11 @@ def pair_pass(model, params, laws, state, work):
                     p1 += 1
                 gather_tile(
                     p0, p1, buf, x=x, v=v, omega=omega, radius=radius,
-                    bond_ptr=bond_ptr, bond_j=bond_j, shear=shear, uniform=uniform,
+                    bond_ptr=bond_ptr, bond_j=bond_j, uniform=uniform,
                 )  # fmt: skip
                 b1 = bond_ptr[p1]
                 own = (rest_length[b0:b1], k_n[b0:b1], eta_n[b0:b1], limit[b0:b1],
-                       cohesion[b0:b1])  # fmt: skip
+                       cohesion[b0:b1], shear_flat[3 * b0 : 3 * b1])  # fmt: skip
                 bond_tile(buf, out, b1 - b0, own, shear_ratio, bond_friction, dt,
                           uniform)  # fmt: skip
                 for ii in range(p0, p1):
