@@ -134,7 +134,7 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
 
 
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
-# (TILE_IN + TILE_OUT rows of float64) stay in L1 (19 KB)
+# (TILE_IN + TILE_OUT rows of float64) stay in L1 (18 KB)
 TILE = 64
 TILE_IN = 23  # dx, dv, omega_i, omega_j (3 each), r_i, r_j; then the frame
 # bond_tile computes: d, n (3), arm_a, arm_b, u (3). The bonds' own L0, k_n,
@@ -204,14 +204,15 @@ def _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt):
 def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
     """physics.bonds.bond_force on the ``m`` bonds of a tile: inputs ``buf``
     and ``own`` (the slices, from the tile's first bond, of the bonds' L0,
-    k_n, eta_n, limit and F_a), outputs ``out`` (1-D, row r of bond k at
+    k_n, eta_n, limit and F_a, and of state.shear's rows, flat: the springs
+    before the step), outputs ``out`` (1-D, row r of bond k at
     r * TILE + k). Each loop stores into one array only, at constant row
     offsets, so LLVM vectorises it (4 bonds per AVX2 instruction) behind a
     few runtime checks that it overlaps none it reads; it does not where the
     loop reads the state's many arrays inlined into the pass (the checks
     would be too many). Reading ``own`` in place of copies of it into the
-    tile made pass 1 1.05-1.07x faster on the simple-cubic slab, 1.02x on
-    hcp (the same bits). End a
+    tile made pass 1 1.05-1.10x faster on the simple-cubic slab, 1.02-1.05x
+    on hcp (the same bits). End a
     is at the origin at rest: bond_force uses only b.x - a.x and b.v - a.v,
     which the gather made, so the arithmetic is the scalar law's, bit for bit.
     The frames of all the tile's bonds come first, in a loop of their own
