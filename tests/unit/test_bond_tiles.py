@@ -3,14 +3,14 @@ scalar law it calls (physics.bonds.bond_force), and the scalar path of a
 particle that owns more bonds than a tile holds.
 
 The tiled pass gave the scalar pass's bits on the benchmark slab and on
-violently broken blocks (checked when it was written), but not always: with
-tiles in every chunk, the default thaw scene had one pair's force 1 ulp
-apart at its first release (compiled code may fuse a * b + c differently
-where the law is inlined into a larger loop); its chunks now hold too few
-bonds for tiles (kernels.pairs.MIN_TILED) and it runs the scalar law. The
-tests hold the tiles to rounding: 1e-13 relative. Where every radius is the
-same the tiles take the spins' sum and give one torque for both ends, an
-accepted change of rounding from the general tiles, held to a shaken run.
+violently broken blocks (checked when it was written), but not always: the
+default thaw scene had one pair's force 1 ulp apart at its first release
+(compiled code may fuse a * b + c differently where the law is inlined
+into a larger loop). The tests hold the tiles to rounding: 1e-13 relative.
+The default scene's 33 chunks hold ~320 bonds each, so it takes the tiles.
+Where every radius is the same the tiles take the spins' sum and give one
+torque for both ends, an accepted change of rounding from the general
+tiles, held to a shaken run.
 """
 
 from __future__ import annotations
