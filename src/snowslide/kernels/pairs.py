@@ -171,29 +171,37 @@ def _tile_frame(buf, k, r_a, r_b, u_flat):
 
 
 @njit(**JIT_INLINE)
+def _tile_law(buf, k, a, e, own, shear_ratio, bond_friction, dt):
+    """The PairForce of tile bond k between ends a and e (End a at the
+    origin at rest): its frame from rows 14-22 of ``buf``, its L0 and
+    constants from ``own``; physics.bonds.bond_force_in_frame."""
+    T = TILE
+    rest, k_n, eta_n, limit, cohesion, _ = own
+    fr = Frame(buf[14 * T + k], (buf[15 * T + k], buf[16 * T + k], buf[17 * T + k]),
+               buf[18 * T + k], buf[19 * T + k],
+               (buf[20 * T + k], buf[21 * T + k], buf[22 * T + k]))  # fmt: skip
+    kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
+    springs = BondSprings(kn, shear_ratio * kn, en, math.sqrt(shear_ratio) * en)
+    strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
+                            bond_friction)  # fmt: skip
+    return bond_force_in_frame(a, e, fr, rest[k], springs, strength, dt)
+
+
+@njit(**JIT_INLINE)
 def _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt):
     """bond_tile's law where every radius is the same: the contact point
     halves each bond, so both ends' spins turn it alike and the tile holds
     their sum (rows 6-8: the spin term is (d / 2)(w_i + w_j) x n), and the
-    torque on either end is (d / 2) couple (rows 3-5); rows 6-7 and 9-13 of
-    the general tile are not used."""
+    torque on either end is (d / 2) couple (rows 3-5 out); rows 9-13 in and
+    6-7 out of the general tile are not used."""
     T = TILE
-    rest, k_n, eta_n, limit, cohesion, _ = own
-    sqrt_ratio = math.sqrt(shear_ratio)
     zero = (0.0, 0.0, 0.0)
     for k in range(m):
         a = End(zero, zero, (buf[6 * T + k], buf[7 * T + k], buf[8 * T + k]), 1.0, 1.0)
         e = End((buf[k], buf[T + k], buf[2 * T + k]),
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]), zero, 1.0,
                 1.0)  # fmt: skip
-        fr = Frame(buf[14 * T + k], (buf[15 * T + k], buf[16 * T + k], buf[17 * T + k]),
-                   buf[18 * T + k], buf[19 * T + k],
-                   (buf[20 * T + k], buf[21 * T + k], buf[22 * T + k]))  # fmt: skip
-        kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
-        springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
-        strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
-                                bond_friction)  # fmt: skip
-        res = bond_force_in_frame(a, e, fr, rest[k], springs, strength, dt)
+        res = _tile_law(buf, k, a, e, own, shear_ratio, bond_friction, dt)
         out[k], out[T + k], out[2 * T + k] = res.force
         out[3 * T + k], out[4 * T + k], out[5 * T + k] = scale(res.arm_a, res.couple)
         out[8 * T + k], out[9 * T + k], out[10 * T + k] = res.spring
@@ -227,8 +235,7 @@ def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
     holds a shaken run to it) and saves 4 % of pass 1 on the simple-cubic
     slab, 9 % on the hcp one."""
     T = TILE
-    rest, k_n, eta_n, limit, cohesion, u_flat = own
-    sqrt_ratio = math.sqrt(shear_ratio)
+    u_flat = own[5]
     if uniform:  # the frames first: their roots and divisions overlap
         for k in range(m):  # equal radii: r / (r + r) = 1 / (1 + 1) = 0.5 exactly
             _tile_frame(buf, k, 1.0, 1.0, u_flat)
@@ -250,14 +257,7 @@ def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform):
                 (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]),
                 (buf[9 * T + k], buf[10 * T + k], buf[11 * T + k]), buf[13 * T + k],
                 1.0)  # fmt: skip
-        fr = Frame(buf[14 * T + k], (buf[15 * T + k], buf[16 * T + k], buf[17 * T + k]),
-                   buf[18 * T + k], buf[19 * T + k],
-                   (buf[20 * T + k], buf[21 * T + k], buf[22 * T + k]))  # fmt: skip
-        kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
-        springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
-        strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
-                                bond_friction)  # fmt: skip
-        res = bond_force_in_frame(a, e, fr, rest[k], springs, strength, dt)
+        res = _tile_law(buf, k, a, e, own, shear_ratio, bond_friction, dt)
         out[k], out[T + k], out[2 * T + k] = res.force
         out[3 * T + k], out[4 * T + k], out[5 * T + k] = res.couple
         out[6 * T + k] = res.arm_a
