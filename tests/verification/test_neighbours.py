@@ -157,3 +157,30 @@ def test_a_falling_block_rebuilds_by_its_own_reach(dx):
     fall = 1.0 - a.x[-27:, 2].min()
     global_rebuilds = fall / (0.5 * 0.3 * R)
     assert a.rebuilds < 0.3 * global_rebuilds
+
+
+def test_pass_one_skips_only_rows_whose_pairs_cannot_touch():
+    """Pass 1 skips a Verlet row whose clearance at the build exceeds twice
+    the farthest displacement from the shift (kernels.pairs.row_idle). After
+    every step of a violent scene, each row it would skip next holds only
+    pairs apart (d >= r_i + r_j, by a margin) with no spring, so skipping it
+    changes nothing; both kinds of row occur, so the test can fail."""
+    eng = _violent_scene(0.3)
+    skipped = evaluated = touching = 0
+    for _ in range(1500):
+        assert eng.advance(1) == 0
+        st, r = eng.state, eng.model.radius
+        clear, slack = eng.work["verlet_clear"], eng.work["verlet_slack"][0]
+        rows = np.repeat(np.arange(eng.model.n), np.diff(st.nl_ptr))
+        d = np.linalg.norm(st.x[st.nl_j] - st.x[rows], axis=1)
+        gap = d - r[rows] - r[st.nl_j]
+        idle = (clear > slack)[rows]
+        assert np.all(gap[idle] > 0.0)
+        assert not st.nl_hist[idle].any()
+        # the bound: no gap closed by more than the slack since the build
+        built = np.linalg.norm(st.x_ref[st.nl_j] - st.x_ref[rows], axis=1)
+        assert np.all(built - d <= slack + 1e-12)
+        skipped += int(idle.sum())
+        evaluated += int((~idle).sum())
+        touching += int((gap < 0.0).sum())
+    assert skipped > 1000 and evaluated > 1000 and touching > 100

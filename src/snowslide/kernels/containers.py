@@ -63,7 +63,8 @@ STATE_FIELDS = (
     "guard_intact guard_load guard_peak"
 ).split()
 WORK_FIELDS = (
-    "force", "torque", "load_j", "guard_force", "guard_hit", "guard_broke"
+    "force", "torque", "load_j", "guard_force", "guard_hit", "guard_broke",
+    "verlet_clear", "verlet_slack",
 )  # fmt: skip
 
 KModelType, KModel = _container(
@@ -82,7 +83,8 @@ KWorkType, KWork = _container(
     "KWork",
     WORK_FIELDS,
     "Scratch: per-particle force/torque, per-bond far-end force/torque (float32), "
-    "per-particle guard force and guard, per-guard step of failure in a call.",
+    "per-particle guard force and guard, per-guard step of failure in a call, "
+    "pass 1's clearance of each Verlet row and its slack (kernels.pairs).",
 )
 
 # Python globals keep the dynamically made classes importable by name, which
@@ -229,6 +231,11 @@ def work_arrays(n: int, n_bonds: int, n_guards: int = 0) -> dict[str, np.ndarray
         "guard_force": np.zeros((ng, 3)),
         "guard_hit": np.full(ng, -1, dtype=np.int64),
         "guard_broke": np.full(n_guards, -1, dtype=np.int64),
+        # pass 1's test of the Verlet rows (kernels.pairs): each row's
+        # clearance and the bound on two displacements' difference; -inf,
+        # every row evaluated, until kernels.step.advance sets them
+        "verlet_clear": np.full(n, -np.inf),
+        "verlet_slack": np.zeros(1),
     }
 
 

@@ -27,6 +27,10 @@ _BITS = 21  # per axis in a packed cell key
 # pairs never bonded) is scanned a second time
 ROW_SCRATCH = 12
 _OFF, _LOW = 1 << (_BITS - 1), (1 << _BITS) - 1
+# [-] a row's clearance is taken this much smaller, of its pair's reach plus
+# the coordinates' size: far more than the rounding of the distances it bounds
+# (~1e-16 of them), far less than any skin (kernels.pairs, verlet_clearance)
+CLEAR_MARGIN = 1.0e-9
 
 
 @njit(**JIT_INLINE)
@@ -205,6 +209,33 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
                 for a in range(3):
                     hist[p, a] = old_hist[q, a]
     return counts, nbr, hist
+
+
+@njit(**JIT, parallel=True)
+def verlet_clearance(x_ref, radius, nl_ptr, nl_j, nl_hist, clear):
+    """``clear[i]``: the smallest gap d - r_i - r_j of particle i's Verlet row
+    at the last build (positions ``x_ref``), less CLEAR_MARGIN of its reach
+    and coordinates; +inf for an empty row, -inf for a row holding a spring
+    (a pair that touches, or has touched since the build). Pass 1 skips a row
+    while no two displacements since the build can have closed its clearance
+    (kernels.pairs)."""
+    for ii in prange(nl_ptr.shape[0] - 1):
+        i = np.uint64(ii)
+        size = max(abs(x_ref[i, 0]), abs(x_ref[i, 1]), abs(x_ref[i, 2]))
+        g = math.inf
+        for q in range(nl_ptr[i], nl_ptr[i + 1]):
+            p = np.uint64(q)
+            if nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0:
+                g = -math.inf
+                break
+            j = np.uint64(nl_j[p])
+            d2 = 0.0
+            for a in range(3):
+                t = x_ref[j, a] - x_ref[i, a]
+                d2 += t * t
+            reach = radius[i] + radius[j]
+            g = min(g, math.sqrt(d2) - reach - CLEAR_MARGIN * (reach + size))
+        clear[i] = g
 
 
 @njit(**JIT)

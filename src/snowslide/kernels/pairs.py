@@ -18,6 +18,14 @@ scalar path (:func:`own_bonds`) does. The tiles depend only on the chunks,
 which do not depend on the thread count. A chunk of few bonds (a small pack)
 and a particle owning more bonds than a tile holds take the scalar path.
 
+A particle's Verlet row is skipped while none of its pairs can touch
+(:func:`row_idle`): the row's least gap at the last build against twice the
+farthest any particle has moved since, less the rebuild test's shift
+(kernels.step.advance keeps both). Such a row would add no force and change
+no spring, so skipping it gives the same bits; in a bonded pack at rest or
+sliding as one that is nearly every row, whose loop had cost a quarter of the
+pass on the simple-cubic slab.
+
 The pass reads its containers' fields once, before the parallel loop (see
 kernels.containers), and hands the arrays to the row helpers by keyword.
 """
@@ -116,10 +124,13 @@ def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_leng
 
 @njit(**JIT_INLINE)
 def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact, dt,
-                    nl_hist):  # fmt: skip
+                    nl_hist, clear):  # fmt: skip
     """``load`` plus the unbonded contacts of particle i's Verlet row (full
-    rows: each pair appears in both, each side takes its own force)."""
+    rows: each pair appears in both, each side takes its own force). A row
+    with a pair that touches is marked in ``clear`` (-inf): it holds a
+    spring, so pass 1 evaluates it at every step until the next build."""
     f, t = load.force, load.torque
+    touched = False
     for q in range(nl_ptr[i], nl_ptr[i + 1]):
         p = np.uint64(q)
         e = _end(x, v, omega, radius, mass, np.uint64(nl_j[p]))
@@ -128,9 +139,24 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
             set_row(nl_hist, p, res.spring)
             f = add(f, res.force)
             t = add(t, scale(res.arm_a, res.couple))
+            touched = True
         elif nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0:
             nl_hist[p, 0] = nl_hist[p, 1] = nl_hist[p, 2] = 0.0  # apart
+    if touched:
+        clear[i] = -math.inf
     return Load(f, t)
+
+
+@njit(**JIT_INLINE)
+def row_idle(nl_ptr, clear, slack, i):
+    """Whether no pair of particle i's Verlet row can touch, nor holds a
+    spring (verlet_contacts would add nothing and change nothing): a pair
+    whose gap at the build was g has closed it by at most |dx_i - dx_j| <=
+    |dx_i - c| + |dx_j - c| <= ``slack`` since (c the rebuild test's shift),
+    and ``clear[i]`` is the least g of the row, less a margin for rounding
+    (kernels.grid.verlet_clearance). NaN: not idle. An empty row is idle
+    without a load of ``clear`` (most rows of a bonded pack are empty)."""
+    return nl_ptr[i] == nl_ptr[i + 1] or clear[i] > slack
 
 
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
@@ -382,9 +408,11 @@ def pair_pass(model, params, laws, state, work):
     float32: the force [N] and torque [N m] of bond b on its end j, in one row
     (one stream of stores here and one row to load in pass 2; float32:
     relative rounding 6e-8, half the memory and traffic of float64);
-    state.shear, intact, nl_hist. fastmath "contract" only fuses a * b + c into
-    one instruction: the same code runs every particle, so results do not
-    depend on the thread count.
+    state.shear, intact, nl_hist; work.verlet_clear of a row that touches
+    (-inf: evaluated until the next build). Reads work.verlet_slack
+    (:func:`row_idle`). fastmath "contract" only fuses a * b + c into one
+    instruction: the same code runs every particle, so results do not depend
+    on the thread count.
     """
     x = state.x
     v = state.v
@@ -406,6 +434,8 @@ def pair_pass(model, params, laws, state, work):
     force = work.force
     torque = work.torque
     load_j = work.load_j
+    clear = work.verlet_clear
+    slack = work.verlet_slack[0]
     shear_flat = shear.reshape(-1)  # (B * 3,): its rows, flat, for the tiles
     dt = params.dt
     gz = params.gz
@@ -453,11 +483,12 @@ def pair_pass(model, params, laws, state, work):
                         rest_length=rest_length, contact=contact, dt=dt, shear=shear,
                         intact=intact, load_j=load_j, uniform=uniform,
                     )  # fmt: skip
-                    load = verlet_contacts(
-                        i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
-                        nl_ptr=nl_ptr, nl_j=nl_j, contact=contact, dt=dt,
-                        nl_hist=nl_hist,
-                    )  # fmt: skip
+                    if not row_idle(nl_ptr, clear, slack, i):
+                        load = verlet_contacts(
+                            i, a, load, x=x, v=v, omega=omega, radius=radius,
+                            mass=mass, nl_ptr=nl_ptr, nl_j=nl_j, contact=contact,
+                            dt=dt, nl_hist=nl_hist, clear=clear,
+                        )  # fmt: skip
                     set_row(force, i, load.force)
                     set_row(torque, i, load.torque)
             else:
@@ -472,10 +503,12 @@ def pair_pass(model, params, laws, state, work):
                     contact=contact, dt=dt, shear=shear, intact=intact,
                     load_j=load_j,
                 )  # fmt: skip
-                load = verlet_contacts(
-                    i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
-                    nl_ptr=nl_ptr, nl_j=nl_j, contact=contact, dt=dt, nl_hist=nl_hist,
-                )  # fmt: skip
+                if not row_idle(nl_ptr, clear, slack, i):
+                    load = verlet_contacts(
+                        i, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
+                        nl_ptr=nl_ptr, nl_j=nl_j, contact=contact, dt=dt,
+                        nl_hist=nl_hist, clear=clear,
+                    )  # fmt: skip
                 set_row(force, i, load.force)
                 set_row(torque, i, load.torque)
             p0 = p1

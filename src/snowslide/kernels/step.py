@@ -19,7 +19,7 @@ from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
-from snowslide.kernels.grid import rebuild
+from snowslide.kernels.grid import rebuild, verlet_clearance
 from snowslide.kernels.groups import groups_moved
 from snowslide.kernels.pairs import Load, pair_pass
 from snowslide.kernels.surfaces import ground_contact, guard_contact, roof_contact
@@ -239,14 +239,49 @@ def rebuild_limit2(skin):
 
 
 @njit(**JIT)
+def farthest_shifted(x, x_ref, shift):
+    """max |x_i - x_ref_i - shift| [m] over the particles (serial, O(N))."""
+    far2 = 0.0
+    for i in range(x.shape[0]):
+        d2 = 0.0
+        for a in range(3):
+            d2 += (x[i, a] - x_ref[i, a] - shift[a]) ** 2
+        far2 = max(far2, d2)
+    return math.sqrt(far2)
+
+
+@njit(**JIT_INLINE)
+def box_reach(lo0, lo1, lo2, hi0, hi1, hi2, c0, c1, c2):
+    """The farthest a point of the box [lo, hi] lies from c [m]."""
+    r2 = (max(c0 - lo0, hi0 - c0) ** 2 + max(c1 - lo1, hi1 - c1) ** 2
+          + max(c2 - lo2, hi2 - c2) ** 2)  # fmt: skip
+    return math.sqrt(r2)
+
+
+@njit(**JIT)
+def verlet_reference(model, state, work):
+    """Pass 1's test of the Verlet rows for the lists as they are now (a call
+    may start from lists put back by a resume): each row's clearance, and
+    twice the farthest displacement since the build from the shift."""
+    verlet_clearance(state.x_ref, model.radius, state.nl_ptr, state.nl_j,
+                     state.nl_hist, work.verlet_clear)  # fmt: skip
+    work.verlet_slack[0] = 2.0 * farthest_shifted(state.x, state.x_ref, state.shift)
+
+
+@njit(**JIT)
 def advance(n_steps, model, params, laws, state, work):
     """Run up to ``n_steps`` steps, rebuilding the Verlet lists when needed.
 
     Stops early when a particle goes non-finite. Returns :data:`Advanced`.
+    Pass 1 skips a Verlet row none of whose pairs can touch: each row's
+    clearance at the build (``work.verlet_clear``) against twice the farthest
+    any displacement since the build lies from the shift
+    (``work.verlet_slack``), kept here (kernels.pairs).
     """
     limit2 = rebuild_limit2(params.skin)
     rebuilds = 0
     has_guards = model.guard_capacity.shape[0] > 0
+    verlet_reference(model, state, work)
     for s in range(n_steps):
         pair_pass(model, params, laws, state, work)
         bad, moved, lo0, lo1, lo2, hi0, hi1, hi2 = finish_pass(
@@ -268,10 +303,16 @@ def advance(n_steps, model, params, laws, state, work):
         if stale:
             rebuild(model, params, state)
             rebuilds += 1
+            verlet_clearance(state.x_ref, model.radius, state.nl_ptr, state.nl_j,
+                             state.nl_hist, work.verlet_clear)  # fmt: skip
+            work.verlet_slack[0] = 0.0  # x_ref = x, shift 0
         else:
             state.shift[0] = c0
             state.shift[1] = c1
             state.shift[2] = c2
+            # every displacement lies in the box, so within this of the shift
+            work.verlet_slack[0] = 2.0 * box_reach(lo0, lo1, lo2, hi0, hi1, hi2,
+                                                   c0, c1, c2)  # fmt: skip
     return Advanced(n_steps, STATUS_OK, rebuilds, state.nl_ptr, state.nl_j,
                     state.nl_hist, state.nl_group, state.nl_reach2)  # fmt: skip
 
