@@ -121,6 +121,11 @@ def main(argv=None) -> int:
     m = engine.model
     b_work = b_box.kernel_work(b_box.work_arrays(m.n, m.bonds.n, m.guards.n))
     args_b = args[:2] + (b_laws, state, b_work)
+    # and B's pass 1 test of the Verlet rows where B has one, as its advance
+    # would set it (A's engine.advance set A's)
+    b_step = importlib.import_module("snowslide_b.kernels.step")
+    if hasattr(b_step, "verlet_reference"):
+        b_step.verlet_reference(args[0], state, b_work)
     limit2 = rebuild_limit2(engine.model.skin)
     here = importlib.import_module("snowslide").__file__
     print(f"N = {a.n:,}, {int(engine.model.bonds.ptr[-1]):,} bonds; A = {here}")

@@ -147,3 +147,38 @@ def test_info_has_a_line_per_guard() -> None:
     held = dict(g, capacity_n=None, failed=False, failed_t=None)
     assert guard_lines({"guards": [held]})[0].endswith("capacity no limit: held")
     assert guard_lines({}) == []
+
+
+def test_the_nearest_face_skips_only_faces_that_cannot_be_nearer() -> None:
+    """kernels.surfaces.nearest_face skips a face whose plane is farther than
+    the nearest face so far (a plate is never nearer than its plane): its
+    choice and distance are those of every face tried in turn, for centres
+    over the faces, past the eave and the ridge, and at the plane distance r
+    itself, where a skip could first go wrong."""
+    from snowslide.kernels.surfaces import nearest_face
+
+    roof = planar_roof("gable", 40.0, 2.0, 3.0, 3.0)
+    arrays = (roof.origin, roof.up, roof.across, roof.normal, roof.length,
+              roof.width)  # fmt: skip
+    r = 0.03
+    rng = np.random.default_rng(11)
+    ridge = roof.origin[0] + roof.length[0] * roof.up[0]
+    points = np.concatenate([
+        ridge + rng.normal(0.0, 0.03, (400, 3)),  # both faces within r
+        roof.origin[0] + rng.normal(0.0, 0.03, (200, 3)),  # the eave's corner
+        roof.origin[0] + rng.uniform(0.0, 3.0, (200, 1)) * roof.across[0]
+        + rng.uniform(0.0, 2.0, (200, 1)) * roof.up[0]
+        + rng.choice([-1.0, 1.0], (200, 1)) * r * roof.normal[0],  # at |h| = r
+    ])  # fmt: skip
+    hits = 0
+    for p in points:
+        p = tuple(p)
+        best, dist = -1, r
+        for fc in range(len(roof.length)):
+            pt = nearest_on_face(p, *(a[fc] for a in arrays))
+            if pt.distance < dist:
+                best, dist = fc, pt.distance
+        touch = nearest_face(p, r, *arrays)
+        assert (touch.face, touch.point.distance) == (best, dist)
+        hits += best >= 0
+    assert 100 < hits < len(points)  # both outcomes seen

@@ -46,6 +46,11 @@ FACE_TIE = 1.0e-9
 # the first's plane: far above rounding (1e-16 of the coordinates), far below
 # any real valley (a 1-degree valley rises 0.017 of the distance)
 RISE = 1.0e-6
+# [-] a face is skipped when its plane is this much farther than the nearest
+# face so far (or r): the plate's distance is never below the plane's, and
+# the two are rounded alike to ~1e-16, so a skipped face could never be
+# nearer (nearer_face)
+PLANE_MARGIN = 1.0e-12
 
 # the face a particle touches (-1: none) and its FacePoint
 Touch = namedtuple("Touch", ["face", "point"])
@@ -71,6 +76,12 @@ def nearer_face(p, first, last, touch, origin, up, across, normal, length, width
     best = touch.face
     best_pt = touch.point
     for fc in range(first, last):
+        # the plane's distance bounds the plate's from below, so a face
+        # whose plane is no nearer is skipped (the margin: far above the
+        # rounding of the two)
+        h = dot(sub(p, row(origin, fc)), row(normal, fc))
+        if abs(h) >= best_pt.distance * (1.0 + PLANE_MARGIN):
+            continue
         pt = nearest_on_face(
             p, row(origin, fc), row(up, fc), row(across, fc), row(normal, fc),
             length[fc], width[fc],
@@ -219,6 +230,8 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
     else:
         touch = nearest_face(p, r, origin, up, across, normal, length, width)
     fc = touch.face
+    if fc < 0 and roof_face[i] < 0:  # off the roof, as it was: its spring is
+        return Contact(f, 0.0, (0.0, 0.0, 0.0))  # zero already (below)
     if fc < 0 or fc != roof_face[i]:
         roof_spring[i, 0] = roof_spring[i, 1] = roof_spring[i, 2] = 0.0
     roof_face[i] = fc
