@@ -155,9 +155,16 @@ class Snapshot:
         self.counters = (engine.state.step, engine.state.rebuilds)
 
     def restore(self) -> None:
-        st = self.engine.state
+        from snowslide.kernels import containers as kc
+        from snowslide.kernels.step import verlet_reference
+
+        e = self.engine
+        st = e.state
         st.restore({k: v.copy() for k, v in self.arrays.items()})
         st.step, st.rebuilds = self.counters
+        # pass 1's test of the Verlet rows for the lists put back, as advance
+        # sets it: a pass called alone skips the rows a step would
+        verlet_reference(e._kmodel, kc.kernel_state(st), e._kwork)
 
 
 def _passes(engine) -> dict[str, Callable[[], Any]]:

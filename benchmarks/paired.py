@@ -121,11 +121,14 @@ def main(argv=None) -> int:
     m = engine.model
     b_work = b_box.kernel_work(b_box.work_arrays(m.n, m.bonds.n, m.guards.n))
     args_b = args[:2] + (b_laws, state, b_work)
-    # and B's pass 1 test of the Verlet rows where B has one, as its advance
-    # would set it (A's engine.advance set A's)
-    b_step = importlib.import_module("snowslide_b.kernels.step")
-    if hasattr(b_step, "verlet_reference"):
-        b_step.verlet_reference(args[0], state, b_work)
+    # and each side's pass 1 test of the Verlet rows (where B has one), as
+    # its advance would set it for the state pass 1 then sees
+    sides = (("snowslide", engine._kwork), ("snowslide_b", b_work))
+    refs = [
+        (getattr(importlib.import_module(f"{pkg}.kernels.step"),
+                 "verlet_reference", None), w)
+        for pkg, w in sides
+    ]  # fmt: skip
     limit2 = rebuild_limit2(engine.model.skin)
     here = importlib.import_module("snowslide").__file__
     print(f"N = {a.n:,}, {int(engine.model.bonds.ptr[-1]):,} bonds; A = {here}")
@@ -137,6 +140,9 @@ def main(argv=None) -> int:
             fa = getattr(importlib.import_module(mod), fn)
             fb = getattr(importlib.import_module(mod.replace(".", "_b.", 1)), fn)
             extra = (limit2,) if fn == "finish_pass" else ()
+            for ref, w in refs:  # pass 2 moved the particles since
+                if ref is not None:
+                    ref(args[0], state, w)
             ta, tb = paired(
                 lambda f=fa, x=extra: f(*args, *x),
                 lambda f=fb, x=extra: f(*args_b, *x),
