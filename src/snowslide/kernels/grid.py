@@ -211,6 +211,14 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
     return counts, nbr, hist
 
 
+@njit(**JIT_INLINE)
+def holds_spring(nl_hist, p):
+    """Whether Verlet pair p holds a tangential spring (it touches, or has
+    touched and not yet parted): pass 1's contacts and the row test below
+    must read this alike."""
+    return nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0
+
+
 @njit(**JIT, parallel=True)
 def verlet_clearance(x_ref, radius, nl_ptr, nl_j, nl_hist, clear):
     """``clear[i]``: the smallest gap d - r_i - r_j of particle i's Verlet row
@@ -225,7 +233,7 @@ def verlet_clearance(x_ref, radius, nl_ptr, nl_j, nl_hist, clear):
         g = math.inf
         for q in range(nl_ptr[i], nl_ptr[i + 1]):
             p = np.uint64(q)
-            if nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0:
+            if holds_spring(nl_hist, p):
                 g = -math.inf
                 break
             j = np.uint64(nl_j[p])

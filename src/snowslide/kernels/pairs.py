@@ -40,6 +40,7 @@ from numba import njit, prange
 
 from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
+from snowslide.kernels.grid import holds_spring
 from snowslide.physics.bonds import (
     BondSprings,
     BondStrength,
@@ -140,7 +141,7 @@ def verlet_contacts(i, a, load, x, v, omega, radius, mass, nl_ptr, nl_j, contact
             f = add(f, res.force)
             t = add(t, scale(res.arm_a, res.couple))
             touched = True
-        elif nl_hist[p, 0] != 0.0 or nl_hist[p, 1] != 0.0 or nl_hist[p, 2] != 0.0:
+        elif holds_spring(nl_hist, p):
             nl_hist[p, 0] = nl_hist[p, 1] = nl_hist[p, 2] = 0.0  # apart
     if touched:
         clear[i] = -math.inf

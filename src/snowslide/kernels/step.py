@@ -303,9 +303,7 @@ def advance(n_steps, model, params, laws, state, work):
         if stale:
             rebuild(model, params, state)
             rebuilds += 1
-            verlet_clearance(state.x_ref, model.radius, state.nl_ptr, state.nl_j,
-                             state.nl_hist, work.verlet_clear)  # fmt: skip
-            work.verlet_slack[0] = 0.0  # x_ref = x, shift 0
+            verlet_reference(model, state, work)  # slack 0: x_ref = x, shift 0
         else:
             state.shift[0] = c0
             state.shift[1] = c1
