@@ -36,10 +36,17 @@ def test_chunks_tile_the_particles_with_equal_work(counts_a, extra, w):
 def test_small_packs_take_fewer_chunks_and_large_ones_n_chunks():
     """A chunk of a small pack holds CHUNK_WORK bonds and particles at least
     (its bond tile then pays for itself); from 256 such chunks up, N_CHUNKS;
-    never more chunks than particles, never none; the threads play no part."""
-    from snowslide.kernels.chunks import CHUNK_WORK, N_CHUNKS
+    never more chunks than particles, never none; from DEAL up a multiple of
+    DEAL, so 2, 4 or 8 threads take equal runs; the threads play no part."""
+    from snowslide.kernels.chunks import CHUNK_WORK, DEAL, N_CHUNKS
 
-    assert chunk_count(1_500, 7_439) == (1_500 + 7_439) // CHUNK_WORK == 23
+    assert (1_500 + 7_439) // CHUNK_WORK == 23  # the Table II scene: 23 ...
+    assert chunk_count(1_500, 7_439) == 16  # ... taken down to 16
+    assert chunk_count(700, 2_700) == 8  # 8 exactly stays
+    assert chunk_count(600, 2_300) == 7  # fewer than DEAL stay as they are
+    for n in range(1, 3_000, 37):  # every count from DEAL up deals evenly
+        k = chunk_count(n, 5 * n)
+        assert k % DEAL == 0 if k >= DEAL else 1 <= k < DEAL
     assert chunk_count(48_000, 266_328) == N_CHUNKS
     assert chunk_count(5, 0) == 1  # a handful of grains: one chunk
     assert chunk_count(200_000, 0) == N_CHUNKS  # grains without bonds

@@ -8,7 +8,10 @@ particles cut at equal shares of a work estimate ``a[i] + b[i] + w i`` built
 from CSR pointers (bonds owned, Verlet neighbours). A small pack takes fewer
 chunks, of CHUNK_WORK bonds and particles at least: each chunk costs an
 allocation and a start, and pass 1's bond tiles need 128 bonds in a chunk to
-pay off (kernels.pairs). The chunking depends on the pack alone, so the bits
+pay off (kernels.pairs). A count of 8 or more is taken down to a multiple of
+DEAL: numba hands each thread an equal run of iterations, and 23 chunks gave
+two threads 12 and 11 (the Table II scene; 16 chunks stepped it 1.03-1.06x
+faster on 2 threads). The chunking depends on the pack alone, so the bits
 stay the same for any thread count.
 """
 
@@ -20,6 +23,7 @@ from snowslide._jitcache import JIT_INLINE
 
 N_CHUNKS = 256  # >= 8 per thread up to 32 threads; fewer for small packs
 CHUNK_WORK = 384  # [bonds + particles] at least, per chunk of a small pack
+DEAL = 8  # a count of 8 chunks or more divides evenly among 1, 2, 4 or 8 threads
 
 
 @njit(**JIT_INLINE)
@@ -39,8 +43,10 @@ def _first_reaching(target, ptr_a, ptr_b, w, n):
 def chunk_count(n, n_bonds):
     """Chunks of a pack of n particles and n_bonds bonds: N_CHUNKS, or fewer
     of CHUNK_WORK each for a small pack (a chunk's overhead, its bond tile
-    among it, then pays off); depends on the pack alone, never the threads."""
-    return max(1, min(N_CHUNKS, n, (n + n_bonds) // CHUNK_WORK))
+    among it, then pays off), taken down to a multiple of DEAL from DEAL up;
+    depends on the pack alone, never the threads."""
+    k = max(1, min(N_CHUNKS, n, (n + n_bonds) // CHUNK_WORK))
+    return k - k % DEAL if k >= DEAL else k
 
 
 @njit(**JIT_INLINE)
