@@ -3,18 +3,19 @@
 ``python benchmarks/paired.py OTHER_SRC [--n 48000] [--calls 60]
 [--threads 1,2]``
 
-A is the snowslide this interpreter imports; B is the package under
-OTHER_SRC (the ``src`` folder of another checkout, e.g. a ``git worktree``
-of the commit to compare), copied to a temporary folder as ``snowslide_b``
-with its imports renamed. Both versions' pass 1 (``pair_pass``) and pass 2
-(``finish_pass``) run on A's slab of N particles (each side with the law
-constants its own ``law_constants`` makes and the scratch of its own
-``work_arrays``), alternating call by call,
-at each thread count; the table gives each side's fastest and median call
-and B / A: the ratio of the fastest calls and the median of the call-by-call
-ratios. On a shared host whose speed drifts by a third within minutes, the
-paired ratio is the steady figure: a pass that did not change reads within a
-few per cent of 1. B's kernels compile on first use (cached by their source).
+A is the snowslide this interpreter imports; B is the package under OTHER_SRC
+(the ``src`` folder of another checkout, e.g. a ``git worktree`` of the commit
+to compare), copied to a temporary folder as ``snowslide_b`` with its imports
+renamed. Both versions' pass 1 (``pair_pass``) and pass 2 (``finish_pass``) run
+on A's slab of N particles (each side with the law constants its own
+``law_constants`` makes and the scratch of its own ``work_arrays``),
+alternating call by call, and so do their rebuilds' neighbour lists
+(``build_neighbours``, row "lists"), at each thread count; the table gives each
+side's fastest and median call and B / A: the ratio of the fastest calls and
+the median of the call-by-call ratios. On a shared host whose speed drifts by a
+third within minutes, the paired ratio is the steady figure: a pass that did
+not change reads within a few per cent of 1. B's kernels compile on first use
+(cached by their source).
 """
 
 from __future__ import annotations
@@ -130,6 +131,11 @@ def main(argv=None) -> int:
         for pkg, w in sides
     ]  # fmt: skip
     limit2 = rebuild_limit2(engine.model.skin)
+    # and a rebuild's neighbour lists, from the same state
+    lists = (st.x, m.radius, m.skin, m.bonds.ptr, m.bonds.j, st.nl_ptr, st.nl_j,
+             st.nl_hist)  # fmt: skip
+    ga = importlib.import_module("snowslide.kernels.grid").build_neighbours
+    gb = importlib.import_module("snowslide_b.kernels.grid").build_neighbours
     here = importlib.import_module("snowslide").__file__
     print(f"N = {a.n:,}, {int(engine.model.bonds.ptr[-1]):,} bonds; A = {here}")
     print("threads  pass    A fastest / median ms   B fastest / median ms   "
@@ -149,6 +155,8 @@ def main(argv=None) -> int:
                 a.calls,
             )
             print(row(t, name, ta, tb), flush=True)
+        ta, tb = paired(lambda: ga(*lists), lambda: gb(*lists), a.calls)
+        print(row(t, "lists ", ta, tb), flush=True)
     return 0
 
 

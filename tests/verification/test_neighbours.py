@@ -63,6 +63,47 @@ def test_grid_rows_equal_brute_force(seed):
     assert hist.shape == (len(nbr), 3) and not hist.any()
 
 
+def test_long_rows_equal_brute_force_and_keep_their_springs():
+    """A clump where every pair is in reach (rows of 40, far past the scan's
+    ROW_SCRATCH, each pair found once by its lower particle and written to
+    both rows), beside a loose cloud; rebuilt from its own lists, each pair
+    keeps its spring, and a pair new to the lists starts at zero."""
+    from snowslide.kernels.grid import ROW_SCRATCH
+
+    rng = np.random.default_rng(7)
+    x = np.concatenate(
+        [rng.uniform(0.0, 0.02, (41, 3)), rng.uniform(-0.5, 0.5, (60, 3))]
+    )
+    n = len(x)
+    radius = np.full(n, R)
+    skin = 0.3 * R
+    bond_j = np.array([3, 9], dtype=np.int32)  # 0-3 and 2-9 are bonded
+    bond_ptr = np.zeros(n + 1, dtype=np.int64)
+    bond_ptr[1:] = 1
+    bond_ptr[3:] = 2
+    none = (np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int32),
+            np.zeros((0, 3)))  # fmt: skip
+    ptr, nbr, hist = build_neighbours(x, radius, skin, bond_ptr, bond_j, *none)
+    expected = brute_rows(x, radius, skin, [(0, 3), (2, 9)])
+    assert max(len(r) for r in expected) > 3 * ROW_SCRATCH
+    for i in range(n):
+        np.testing.assert_array_equal(nbr[ptr[i] : ptr[i + 1]], expected[i])
+    # each entry's spring names its pair; particle 5's row is left out of the
+    # old lists, so the pairs it holds are new to it and start at zero
+    rows = np.repeat(np.arange(n), np.diff(ptr))
+    old_hist = np.stack([rows, nbr, np.ones(len(nbr))], axis=1).astype(float)
+    keep = rows != 5
+    old_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows[keep], minlength=n), out=old_ptr[1:])
+    ptr2, nbr2, hist2 = build_neighbours(
+        x, radius, skin, bond_ptr, bond_j, old_ptr, nbr[keep], old_hist[keep]
+    )
+    np.testing.assert_array_equal(ptr2, ptr)
+    np.testing.assert_array_equal(nbr2, nbr)
+    np.testing.assert_array_equal(hist2[keep], old_hist[keep])
+    assert not hist2[~keep].any() and (~keep).sum() > ROW_SCRATCH
+
+
 def _violent_scene(skin: float):
     """Two bonded blocks thrown at each other and at the ground, plus loose
     grains: bonds break, broken pairs touch, grains collide and rebound."""

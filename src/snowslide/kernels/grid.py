@@ -4,7 +4,8 @@ Cells have edge ``2 r_max + skin``; cell coordinates are hashed into a table
 of a power of two >= 2 N buckets, so memory stays O(N) however far particles
 fly. Each particle's packed cell key is kept, and a cell takes from its bucket
 only its own particles: a bucket two nearby cells share is not read twice, and
-particles of far cells that hash to the same bucket are skipped. Lists hold
+particles of far cells that hash to the same bucket are skipped. A pair is
+tested once, by its lower particle, and written to both rows. Lists hold
 only pairs never bonded (a bonded pair, intact or broken, interacts through
 its bond's slot), are full (each pair appears in both rows) and sorted by
 neighbour index, so every row is written by one thread and the result is the
@@ -116,18 +117,25 @@ def _find(sorted_keys, lo, hi, key):
 
 
 @njit(**JIT_INLINE)
-def _bonded(i, j, bond_ptr, bond_j):
-    """Whether a bond (intact or broken) joins i and j; bonds sorted by (i, j)."""
-    a, c = np.int64(i), np.int64(j)  # a prange index may be unsigned
-    lo, hi = (a, c) if a < c else (c, a)
-    return _find(bond_j, bond_ptr[lo], bond_ptr[lo + 1], hi) >= 0
+def _bonded_above(i, j, bond_ptr, bond_j):
+    """Whether a bond (intact or broken) joins i and j > i: bonds are sorted
+    by (i, j), so it is in i's row; read in turn, as its few entries are
+    found sooner so than by halving."""
+    for q in range(bond_ptr[i], bond_ptr[i + 1]):
+        b = bond_j[q]
+        if b >= j:
+            return b == j
+    return False
 
 
 @njit(**JIT)
 def _scan_row(x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j, row):
-    """Unbonded neighbours of i within r_i + r_j + skin, written to ``row``;
-    returns their count. Each of the 27 cells around i takes from its bucket
-    only its own particles, so a bucket two cells share is not read twice."""
+    """Unbonded neighbours j > i of i within r_i + r_j + skin, written to
+    ``row``; returns their count. Each of the 27 cells around i takes from its
+    bucket only its own particles, so a bucket two cells share is not read
+    twice. The test is symmetric (the same d2 and reach either way), so the
+    pairs found once make the full rows."""
+    i = np.int64(i)  # a prange index may be unsigned
     cx, cy, cz = _cell_of(x, i, cell)
     c = 0
     for dx in range(-1, 2):
@@ -140,14 +148,14 @@ def _scan_row(x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_
                 k = _cell_key(cx + dx, cy + dy, cz + dz)
                 for p in range(lo, hi):
                     j = order[p]
-                    if key[j] != k or j == i:
+                    if j <= i or key[j] != k:
                         continue
                     reach = radius[i] + radius[j] + skin
                     d2 = 0.0
                     for a in range(3):
                         t = x[j, a] - x[i, a]
                         d2 += t * t
-                    if d2 < reach * reach and not _bonded(i, j, bond_ptr, bond_j):
+                    if d2 < reach * reach and not _bonded_above(i, j, bond_ptr, bond_j):
                         if c < row.shape[0]:
                             row[c] = j
                         c += 1
@@ -167,6 +175,10 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
                        persist are carried over, new pairs start at zero
     Returns (ptr, nbr, hist): CSR rows sorted by neighbour; hist[p] is (3,) the
     pair's tangential spring.
+
+    Each pair is found once, by its lower particle (half the distance tests
+    of a scan of both rows), and written to both rows: row i holds the k < i
+    that found i, in the order of k, then its own finds, sorted.
     """
     n = x.shape[0]
     rmax = 0.0
@@ -178,22 +190,22 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
         nb *= 2
     mask = nb - 1
     start, order, key = bin_particles(x, cell, mask)
-    counts = np.zeros(n + 1, dtype=np.int64)
-    # one scan: a row's first ROW_SCRATCH neighbours are kept as it is counted
+    half = np.zeros(n + 1, dtype=np.int64)
+    # one scan: a row's first ROW_SCRATCH finds are kept as it is counted
     scratch = np.empty((n, ROW_SCRATCH), dtype=np.int32)
     for i in prange(n):
-        counts[i + 1] = _scan_row(
+        half[i + 1] = _scan_row(
             x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_j,
             scratch[i],
         )  # fmt: skip
+    counts = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        counts[i + 1] += counts[i]
-    total = counts[n]
-    nbr = np.empty(total, dtype=np.int32)
-    hist = np.zeros((total, 3), dtype=np.float64)
+        counts[i + 1] = half[i + 1]
+        half[i + 1] += half[i]
+    upper = np.empty(half[n], dtype=np.int32)
     for i in prange(n):
-        lo, hi = counts[i], counts[i + 1]
-        row = nbr[lo:hi]
+        lo, hi = half[i], half[i + 1]
+        row = upper[lo:hi]
         if hi - lo <= ROW_SCRATCH:
             for p in range(hi - lo):
                 row[p] = scratch[i, p]
@@ -203,7 +215,24 @@ def build_neighbours(x, radius, skin, bond_ptr, bond_j, old_ptr, old_j, old_hist
                 row,
             )  # fmt: skip
         _sort_small(row, hi - lo)
-        for p in range(lo, hi):
+    for p in range(half[n]):  # each pair in its upper particle's row too
+        counts[upper[p] + 1] += 1
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    total = counts[n]
+    nbr = np.empty(total, dtype=np.int32)
+    fill = counts[:-1].copy()
+    for k in range(n):  # in the order of k: each row's lower part sorted
+        for p in range(half[k], half[k + 1]):
+            j = upper[p]
+            nbr[fill[j]] = k
+            fill[j] += 1
+    hist = np.zeros((total, 3), dtype=np.float64)
+    for i in prange(n):
+        lo = fill[i]  # after the row's lower part: its own finds, all > i
+        for p in range(half[i], half[i + 1]):
+            nbr[lo + p - half[i]] = upper[p]
+        for p in range(counts[i], counts[i + 1]):
             q = _find(old_j, old_ptr[i], old_ptr[i + 1], nbr[p])
             if q >= 0:
                 for a in range(3):
