@@ -16,6 +16,11 @@ the median of the call-by-call ratios. On a shared host whose speed drifts by a
 third within minutes, the paired ratio is the steady figure: a pass that did
 not change reads within a few per cent of 1. B's kernels compile on first use
 (cached by their source).
+
+``--advance START[,START...]`` times whole steps instead: each side builds the
+Table II scene (``Scenario()``) with its own code, steps it to each START, and
+its ``Engine.advance`` of ``--steps`` steps from that state is timed, calls
+alternating (rebuilds, the rebuild test and the threads' waits included).
 """
 
 from __future__ import annotations
@@ -90,6 +95,51 @@ def row(threads: int, name: str, ta: list[float], tb: list[float]) -> str:
     )
 
 
+def scene_engine(pkg: str):
+    """The Table II scene (``Scenario()``) as package ``pkg`` builds and steps it."""
+    scenario = importlib.import_module(pkg + ".config").Scenario()
+    scene = importlib.import_module(pkg + ".scene").build_scene(scenario)
+    auto_dt = importlib.import_module(pkg + ".simulate.timestep").auto_dt
+    engine_cls = importlib.import_module(pkg + ".simulate.engine").Engine
+    return engine_cls(
+        scene.model, scene.state, auto_dt(scene, scenario.simulation.dt_safety)
+    )
+
+
+def paired_advance(
+    starts: list[int], steps: int, calls: int, threads: list[int]
+) -> None:
+    """Both sides' ``advance`` of ``steps`` steps from the scene's state at each
+    start, alternating call by call; a row per thread count and start."""
+    print("threads  from step  A fastest / median ms   B fastest / median ms   "
+          "B/A fastest  median pair   rebuilds")  # fmt: skip
+    for t in threads:
+        numba.set_num_threads(t)
+        for start in starts:
+            sides = []
+            for pkg in ("snowslide", "snowslide_b"):
+                engine = scene_engine(pkg)
+                engine.advance(start)
+                st = engine.state
+                saved = ({k: v.copy() for k, v in st.arrays().items()}, st.step,
+                         st.rebuilds)  # fmt: skip
+                sides.append((engine, saved))
+
+            def call(side):
+                engine, (arrays, step, rebuilds) = side
+                st = engine.state
+                st.restore({k: v.copy() for k, v in arrays.items()})
+                st.step, st.rebuilds = step, rebuilds
+                engine.advance(steps)
+
+            ta, tb = paired(
+                lambda s=sides: call(s[0]), lambda s=sides: call(s[1]), calls
+            )
+            rebuilt = sides[0][0].state.rebuilds - sides[0][1][2]
+            line = row(t, f"{start:9d}", ta, tb)
+            print(f"{line}   {rebuilt:8d}", flush=True)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="paired", description=__doc__.split("\n\n")[0])
     p.add_argument("other_src", type=Path, help="the src folder of the version B")
@@ -99,6 +149,12 @@ def main(argv=None) -> int:
     p.add_argument(
         "--lattice", choices=LATTICES, default="hcp", help="the slab's lattice"
     )
+    p.add_argument(
+        "--advance",
+        metavar="START[,START...]",
+        help="time whole steps of the Table II scene from these steps instead",
+    )
+    p.add_argument("--steps", type=int, default=300, help="steps a call (--advance)")
     a = p.parse_args(argv)
     try:
         threads = [int(t) for t in a.threads.split(",")]
@@ -106,7 +162,18 @@ def main(argv=None) -> int:
         p.error(f"--threads {a.threads!r}: give thread counts such as 1,2")
     if a.n < 1 or a.calls < 1 or min(threads) < 1:
         p.error("--n, --calls and --threads must be positive")
+    starts = None
+    if a.advance is not None:
+        try:
+            starts = [int(v) for v in a.advance.split(",")]
+        except ValueError:
+            p.error(f"--advance {a.advance!r}: give step counts such as 0,3000")
+        if min(starts) < 0 or a.steps < 1:
+            p.error("--advance takes steps >= 0 and --steps must be positive")
     sys.path.insert(0, str(renamed_copy(a.other_src.resolve())))
+    if starts is not None:
+        paired_advance(starts, a.steps, a.calls, threads)
+        return 0
     engine = slab_engine(a.n, a.lattice)
     engine.advance(10)
     state = kernel_state(engine.state)

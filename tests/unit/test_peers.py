@@ -287,3 +287,23 @@ def test_bench_lattices_are_the_scenarios_and_peers_runs_each(peers):
     lattices = sys.modules["bench_measure"].LATTICES  # imported by peers.py
     assert lattices == get_args(Snowpack.model_fields["lattice"].annotation)
     assert sorted(peers.SNOWSLIDE.values()) == sorted(lattices)
+
+
+@pytest.mark.parametrize(
+    "argv, says",
+    [
+        (["--advance", "0,x"], "--advance '0,x': give step counts such as 0,3000"),
+        (["--advance", "-5"], "--advance takes steps >= 0"),
+        (["--advance", "0", "--steps", "0"], "--steps must be positive"),
+    ],
+)
+def test_paired_advance_refuses_bad_steps_before_it_copies_b(tmp_path, argv, says):
+    """paired.py --advance: a bad START or --steps is a usage error naming the
+    option, given before B's package is looked for (tmp_path holds none)."""
+    out = subprocess.run(
+        [sys.executable, str(PEERS.with_name("paired.py")), str(tmp_path), *argv],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2, out.stderr
+    assert says in out.stderr and "Traceback" not in out.stderr
