@@ -14,8 +14,8 @@ the runner's work between calls). A thread that spins long keeps its core
 from a thread that still works when another process holds the other core (a
 run on all cores of a 2-core machine beside a busy process was 30x slower
 than on one): simulate.threads then steps on one core, and the contention
-case of benchmarks/bench.py read 1.02 at 300000 (1.07 at 30000, same run).
-It must be set before libgomp loads.
+case of benchmarks/bench.py read 1.02 at 300000 (1.07 at 30000, run just
+before). It must be set before libgomp loads.
 """
 
 import os

@@ -23,7 +23,7 @@ from snowslide._jitcache import JIT_INLINE
 
 N_CHUNKS = 256  # >= 8 per thread up to 32 threads; fewer for small packs
 CHUNK_WORK = 384  # [bonds + particles] at least, per chunk of a small pack
-DEAL = 8  # a count of 8 chunks or more divides evenly among 1, 2, 4 or 8 threads
+DEAL = 8  # a multiple of 8 chunks divides evenly among 1, 2, 4 or 8 threads
 
 
 @njit(**JIT_INLINE)
