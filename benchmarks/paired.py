@@ -110,34 +110,40 @@ def paired_advance(
     starts: list[int], steps: int, calls: int, threads: list[int]
 ) -> None:
     """Both sides' ``advance`` of ``steps`` steps from the scene's state at each
-    start, alternating call by call; a row per thread count and start."""
+    start, alternating call by call; a row per thread count and start. Each
+    side builds the scene once and steps it through the starts in turn (the
+    states are the same at any thread count)."""
+    starts = sorted(set(starts))
+    sides = []
+    for pkg in ("snowslide", "snowslide_b"):
+        engine = scene_engine(pkg)
+        st = engine.state
+        saved = []
+        for start in starts:
+            engine.advance(start - st.step)
+            saved.append(({k: v.copy() for k, v in st.arrays().items()}, st.step,
+                          st.rebuilds))  # fmt: skip
+        sides.append((engine, saved))
+
+    def call(side, k):
+        engine, saved = side
+        arrays, step, rebuilds = saved[k]
+        st = engine.state
+        st.restore({name: v.copy() for name, v in arrays.items()})
+        st.step, st.rebuilds = step, rebuilds
+        engine.advance(steps)
+
     print("threads  from step  A fastest / median ms   B fastest / median ms   "
           "B/A fastest  median pair   rebuilds")  # fmt: skip
     for t in threads:
         numba.set_num_threads(t)
-        for start in starts:
-            sides = []
-            for pkg in ("snowslide", "snowslide_b"):
-                engine = scene_engine(pkg)
-                engine.advance(start)
-                st = engine.state
-                saved = ({k: v.copy() for k, v in st.arrays().items()}, st.step,
-                         st.rebuilds)  # fmt: skip
-                sides.append((engine, saved))
-
-            def call(side):
-                engine, (arrays, step, rebuilds) = side
-                st = engine.state
-                st.restore({k: v.copy() for k, v in arrays.items()})
-                st.step, st.rebuilds = step, rebuilds
-                engine.advance(steps)
-
+        for k, start in enumerate(starts):
             ta, tb = paired(
-                lambda s=sides: call(s[0]), lambda s=sides: call(s[1]), calls
+                lambda k=k: call(sides[0], k), lambda k=k: call(sides[1], k), calls
             )
-            rebuilt = sides[0][0].state.rebuilds - sides[0][1][2]
-            line = row(t, f"{start:9d}", ta, tb)
-            print(f"{line}   {rebuilt:8d}", flush=True)
+            engine, saved = sides[0]
+            rebuilt = engine.state.rebuilds - saved[k][2]
+            print(f"{row(t, f'{start:9d}', ta, tb)}   {rebuilt:8d}", flush=True)
 
 
 def main(argv=None) -> int:
