@@ -146,9 +146,11 @@ def _scan_row(x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_
                 if lo == hi:
                     continue
                 k = _cell_key(cx + dx, cy + dy, cz + dz)
-                for p in range(lo, hi):
-                    j = order[p]
-                    if j <= i or key[j] != k:
+                for p in range(hi - 1, lo - 1, -1):  # a bucket lists its particles
+                    j = order[p]  # in order (bin_particles): from its end, j > i
+                    if j <= i:  # until the first j <= i, and no test of each j
+                        break
+                    if key[j] != k:
                         continue
                     reach = radius[i] + radius[j] + skin
                     d2 = 0.0
