@@ -146,9 +146,11 @@ def _scan_row(x, radius, skin, i, cell, mask, start, order, key, bond_ptr, bond_
                 if lo == hi:
                     continue
                 k = _cell_key(cx + dx, cy + dy, cz + dz)
-                for p in range(hi - 1, lo - 1, -1):  # a bucket lists its particles
-                    j = order[p]  # in order (bin_particles): from its end, j > i
-                    if j <= i:  # until the first j <= i, and no test of each j
+                # a bucket lists its particles in index order (bin_particles):
+                # read from its end, it holds j > i until the first j <= i
+                for p in range(hi - 1, lo - 1, -1):
+                    j = order[p]
+                    if j <= i:
                         break
                     if key[j] != k:
                         continue
