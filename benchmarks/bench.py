@@ -14,9 +14,10 @@ size's peak RSS is its own:
 - the plain numpy step of numpy_baseline.py on the same slab in the same
   process, its speed ratio and its largest deviation from the kernels;
 - the time of each kernel pass (``--breakdown``), the cold JIT compile (an
-  empty ``NUMBA_CACHE_DIR``), the cached start-up, the default scene against
-  real time, and all cores against one thread while a second process keeps
-  one core busy.
+  empty ``NUMBA_CACHE_DIR``), the cached start-up, the Table II scene against
+  real time (its fastest of ``--repeat`` runs, every run kept), the default
+  thaw's dynamic clock against real time, and all cores against one thread
+  while a second process keeps one core busy.
 
 Results go to a table and a JSON file, with the targets marked PASS or by how
 much they miss (bench_report.py).
@@ -105,7 +106,8 @@ def parser() -> argparse.ArgumentParser:
         "--repeat",
         type=_positive,
         default=None,
-        help="timed runs per thread count, best kept (default 3, --quick 1)",
+        help="timed runs per thread count, and of the Table II scene; best kept "
+        "(default 3, --quick 1)",
     )
     p.add_argument(
         "--breakdown",
@@ -237,8 +239,10 @@ def run_bench(args: argparse.Namespace) -> dict[str, Any]:
             results["jit_cold"] = in_subprocess("startup", {}, env=env)
         say("cached start-up")
         results["startup_cached"] = in_subprocess("startup", {})
-        say(f"Table II scene for {duration} s simulated")
-        results["default_scene"] = in_subprocess("default", {"duration": duration})
+        say(f"Table II scene for {duration} s simulated, {repeat} runs")
+        results["default_scene"] = in_subprocess(
+            "default", {"duration": duration, "repeat": repeat}
+        )
         thaw = 600.0 if args.quick else None  # [s] quick: the quiet start only
         say("default scene (scenarios/default.toml), "
             + (f"{thaw:g} s" if thaw else "the whole 8 h thaw"))  # fmt: skip

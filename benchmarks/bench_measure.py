@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -431,22 +432,32 @@ def measure_thaw_scene(spec: dict[str, Any]) -> dict[str, Any]:
 def measure_default_scene(spec: dict[str, Any]) -> dict[str, Any]:
     """The paper's Table II scene (``Scenario()``, the library's default, and
     scenarios/paper_table2.toml) for ``spec["duration"]`` s with
-    ``snowslide.run``."""
+    ``snowslide.run``, ``spec["repeat"]`` times (default 1). The real-time
+    factor is the fastest run's, as the slabs keep their fastest: on a shared
+    host one run of a second can take half as long again as the next
+    (README, Performance); every run's stepping time is kept, and the
+    median's factor beside it."""
     from snowslide.config import Scenario
     from snowslide.simulate import run
 
     sc = Scenario().with_overrides({"simulation.duration": spec["duration"]})
-    with tempfile.TemporaryDirectory(prefix="snowslide-bench-") as tmp:
-        summary = run(sc, out=Path(tmp) / "run")
+    times = []
+    for _ in range(spec.get("repeat", 1)):
+        with tempfile.TemporaryDirectory(prefix="snowslide-bench-") as tmp:
+            summary = run(sc, out=Path(tmp) / "run")
+        times.append(summary["stepping_time"])
+    sim_time = summary["sim_time"]  # the same in every run: the same steps
     return {
         "duration": spec["duration"],
         "particles": summary["particles"],
         "steps": summary["steps"],
         "dt": summary["dt"],
-        "sim_time": summary["sim_time"],
-        "stepping_time": summary["stepping_time"],
+        "sim_time": sim_time,
+        "stepping_time": min(times),
+        "stepping_times": times,
         "wall_time": summary["wall_time"],
-        "realtime_factor": summary["sim_time"] / summary["stepping_time"],
+        "realtime_factor": sim_time / min(times),
+        "realtime_factor_median": sim_time / statistics.median(times),
         "rebuilds": summary.get("neighbour_rebuilds"),
     }
 

@@ -84,7 +84,7 @@ def evaluate_targets(r: dict[str, Any]) -> list[dict[str, Any]]:
             1.0,
             r.get("default_scene", {}).get("realtime_factor"),
             True,
-            "sim_time / stepping_time"
+            "sim_time / stepping_time, fastest run"
             + (f", {ds['sim_time']:.2f} s" if (ds := r.get("default_scene")) else ""),
         ),
         _target(
@@ -302,7 +302,19 @@ def _print_startup(console, r: dict[str, Any]) -> None:
         f"Table II scene: {ds['sim_time']:.2f} s simulated in "
         f"{ds['stepping_time']:.2f} s stepping ({ds['steps']} steps of "
         f"{ds['dt']:.3g} s, {ds['particles']} particles): "
-        f"{ds['realtime_factor']:.2f}x real time"
+        f"{ds['realtime_factor']:.2f}x real time" + _runs(ds)
+    )
+
+
+def _runs(ds: dict[str, Any]) -> str:
+    """The Table II scene's runs, when it ran more than once."""
+    times = ds.get("stepping_times", [])
+    if len(times) < 2:
+        return ""
+    each = ", ".join(f"{t:.2f}" for t in times)
+    return (
+        f", the fastest of {len(times)} runs ({each} s; the median's "
+        f"{ds['realtime_factor_median']:.2f}x)"
     )
 
 

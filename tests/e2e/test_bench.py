@@ -99,6 +99,9 @@ def test_start_up_compile_and_default_scene_are_measured(bench):
     ds = bench["default_scene"]
     for key in ("sim_time", "stepping_time", "realtime_factor"):
         assert positive(ds[key]), key
+    # --quick: one run (--repeat 1), the one the factor is of
+    assert ds["stepping_times"] == [ds["stepping_time"]]
+    assert ds["realtime_factor_median"] == pytest.approx(ds["realtime_factor"])
     th = bench["thaw_scene"]  # --quick: 600 s of the thaw's slow clock
     assert th["sim_time"] == pytest.approx(600.0) and positive(th["rebuild_s"])
     bd = bench["breakdown"]
