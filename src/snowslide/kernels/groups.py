@@ -39,7 +39,7 @@ import math
 import numpy as np
 from numba import njit
 
-from snowslide._jitcache import JIT
+from snowslide._jitcache import JIT, JIT_INLINE
 
 REACH_CAP = 8.0  # [skins] the largest clearance G a group is given
 FAST_STEPS = 32  # a group is fast when it would cover half the skin in these steps
@@ -166,20 +166,38 @@ def groups_moved(x, x_ref, shift, group, reach2, skin):
     of displacements has a diagonal > skin. c: the next step's shift, the
     middle of the box of the displacements of the groups at G = skin (a block
     far from everything must not drag the reference of the snow at rest), or
-    of all of them when every group is far. Serial, O(N)."""
+    of all of them when every group is far. Serial, O(N), in runs of one
+    group (a group's particles mostly follow one another): a run's box is
+    kept in registers and merged into its group's when the run ends, so
+    consecutive particles do not wait on each other's stores (the boxes are
+    minima and maxima, the same in any order)."""
     count = reach2.shape[0]
     lo = np.full((count, 3), np.inf)
     hi = np.full((count, 3), -np.inf)
     stale = False
+    s0, s1, s2 = shift[0], shift[1], shift[2]
+    run = -1  # the group of the run so far, its box and reach2
+    lo0 = lo1 = lo2 = math.inf
+    hi0 = hi1 = hi2 = -math.inf
+    limit = 0.0
     for i in range(x.shape[0]):
         g = group[i]
-        far2 = 0.0
-        for a in range(3):
-            e = x[i, a] - x_ref[i, a]
-            lo[g, a] = min(lo[g, a], e)
-            hi[g, a] = max(hi[g, a], e)
-            far2 += (e - shift[a]) ** 2
-        stale = stale or far2 > reach2[g]
+        if g != run:
+            if run >= 0:
+                _merge(lo, hi, run, (lo0, lo1, lo2), (hi0, hi1, hi2))
+            run = g
+            lo0 = lo1 = lo2 = math.inf
+            hi0 = hi1 = hi2 = -math.inf
+            limit = reach2[g]
+        e0 = x[i, 0] - x_ref[i, 0]
+        e1 = x[i, 1] - x_ref[i, 1]
+        e2 = x[i, 2] - x_ref[i, 2]
+        lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
+        hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
+        far2 = (e0 - s0) ** 2 + (e1 - s1) ** 2 + (e2 - s2) ** 2
+        stale = stale or far2 > limit
+    if run >= 0:
+        _merge(lo, hi, run, (lo0, lo1, lo2), (hi0, hi1, hi2))
     tight = 0.25 * skin * skin
     near_lo = np.full(3, np.inf)
     near_hi = np.full(3, -np.inf)
@@ -199,3 +217,11 @@ def groups_moved(x, x_ref, shift, group, reach2, skin):
         near_lo, near_hi = all_lo, all_hi
     return (stale, 0.5 * (near_lo[0] + near_hi[0]), 0.5 * (near_lo[1] + near_hi[1]),
             0.5 * (near_lo[2] + near_hi[2]))  # fmt: skip
+
+
+@njit(**JIT_INLINE)
+def _merge(lo, hi, g, run_lo, run_hi):
+    """Group g's box of displacements, widened to a run's (3-tuples)."""
+    for a in range(3):
+        lo[g, a] = min(lo[g, a], run_lo[a])
+        hi[g, a] = max(hi[g, a], run_hi[a])
