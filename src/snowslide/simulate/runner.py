@@ -158,6 +158,10 @@ class _Job:
     log: Any
     threads: ThreadChoice
     stepping: float = 0.0
+    # steps of the next call, from the last call's time a step: carried from
+    # frame to frame (starting each frame at 8 again had cost the Table II
+    # scene an extra call of 8 steps a frame, ~2 % of its stepping)
+    chunk: int = 8
 
     @classmethod
     def start(cls, scenario: Scenario, out: Path, settle_first: bool) -> _Job:
@@ -260,9 +264,8 @@ class _Job:
         """Step until the state's step count is ``target`` or a stop is asked,
         in calls of about CALL_SECONDS. Returns the kernel status."""
         engine = self.engine
-        chunk = 8
         while engine.state.step < target and not stop.requested:
-            n = min(chunk, target - engine.state.step)
+            n = min(self.chunk, target - engine.state.step)
             t0 = time.perf_counter()
             status = self.threads.advance(engine.advance, n)
             seconds = time.perf_counter() - t0
@@ -270,7 +273,7 @@ class _Job:
             if status != 0:
                 return status
             per_step = seconds / n
-            chunk = max(1, min(1 << 20, int(CALL_SECONDS / max(per_step, 1e-9))))
+            self.chunk = max(1, min(1 << 20, int(CALL_SECONDS / max(per_step, 1e-9))))
         return 0
 
     def _fail(self, frame, wall0: float, pending, msg: str) -> None:
