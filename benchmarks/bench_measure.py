@@ -441,24 +441,26 @@ def measure_default_scene(spec: dict[str, Any]) -> dict[str, Any]:
     from snowslide.simulate import run
 
     sc = Scenario().with_overrides({"simulation.duration": spec["duration"]})
-    times = []
+    times, fastest = [], None
     for _ in range(spec.get("repeat", 1)):
         with tempfile.TemporaryDirectory(prefix="snowslide-bench-") as tmp:
             summary = run(sc, out=Path(tmp) / "run")
         times.append(summary["stepping_time"])
-    sim_time = summary["sim_time"]  # the same in every run: the same steps
+        if fastest is None or summary["stepping_time"] < fastest["stepping_time"]:
+            fastest = summary
+    sim_time = fastest["sim_time"]  # the same in every run: the same steps
     return {
         "duration": spec["duration"],
-        "particles": summary["particles"],
-        "steps": summary["steps"],
-        "dt": summary["dt"],
+        "particles": fastest["particles"],
+        "steps": fastest["steps"],
+        "dt": fastest["dt"],
         "sim_time": sim_time,
-        "stepping_time": min(times),
+        "stepping_time": fastest["stepping_time"],
         "stepping_times": times,
-        "wall_time": summary["wall_time"],
-        "realtime_factor": sim_time / min(times),
+        "wall_time": fastest["wall_time"],  # the fastest run's, as its stepping
+        "realtime_factor": sim_time / fastest["stepping_time"],
         "realtime_factor_median": sim_time / statistics.median(times),
-        "rebuilds": summary.get("neighbour_rebuilds"),
+        "rebuilds": fastest.get("neighbour_rebuilds"),
     }
 
 

@@ -160,7 +160,8 @@ class _Job:
     stepping: float = 0.0
     # steps of the next call, from the last call's time a step: carried from
     # frame to frame (starting each frame at 8 again had cost the Table II
-    # scene an extra call of 8 steps a frame, ~2 % of its stepping)
+    # scene, 30 frames a second, an extra call a frame: its whole runs took
+    # 1.05x as long, the median of six alternating pairs)
     chunk: int = 8
 
     @classmethod
