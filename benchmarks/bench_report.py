@@ -144,11 +144,16 @@ def _fmt(x: float | None) -> str:
     return _si(x) if abs(x) >= 1e5 else f"{x:.3g}" if abs(x) < 100 else f"{x:.0f}"
 
 
+REPORT_WIDTH = 132  # columns of the tables written to a file or pipe
+
+
 def print_report(r: dict[str, Any]) -> None:
     from rich.console import Console
     from rich.table import Table
 
     console = Console()
+    if not console.is_terminal:  # a log file: rich's 80 columns would cut the
+        console = Console(width=REPORT_WIDTH)  # headers to "p-st…"
     threads = sorted({int(t) for s in r["sizes"] for t in s["threads"]})
     table = Table(title="speed: bonded slab on the 40 deg roof, dt = 1e-4 s")
     for col in ("N", "nx*ny*nz", "bonds/p", "nbrs/p", "steps"):
