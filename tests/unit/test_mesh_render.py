@@ -17,7 +17,7 @@ import pytest
 from mesh_helpers import EXAMPLES, example_geometry, frame, snow_on_roof, write_mesh_run
 from snowslide.render import povray
 from snowslide.render.camera import default_camera, key_points
-from snowslide.render.house import mesh_house_text
+from snowslide.render.house import house_text, mesh_house_text
 from snowslide.roof.looks import triangle_looks
 
 W, H = 200, 150  # [px]
@@ -88,7 +88,7 @@ def test_mesh_scene_has_no_builtin_walls_and_builtin_scene_is_unchanged():
     from snowslide.roof.faces import planar_roof
 
     shed = planar_roof("shed", 40.0, 2.0, 3.0, 3.0)
-    text = povray.house_text(shed)
+    text = house_text(shed)
     assert "intersection {" in text and "mesh2" not in text
 
 

@@ -1,6 +1,7 @@
-"""A mesh roof's house in POV-Ray: the user's triangles as one ``mesh2``.
+"""The house in POV-Ray: the built-in roofs' faces and walls, or a mesh
+roof's triangles as one ``mesh2``.
 
-The mesh is the whole house (no built-in box walls): each triangle takes the
+A mesh is the whole house (no built-in box walls): each triangle takes the
 look of its surface's material (``RoofGeometry.group_material``) when its face
 holds snow, and the wall look when it does not (walls, gable ends, dormer
 cheeks) or when its material is ``"wall"`` (:mod:`snowslide.roof.looks`). Each
@@ -14,8 +15,12 @@ import io
 import numpy as np
 
 from snowslide.io.roof_mesh import welded
+from snowslide.render.camera import house_box
 from snowslide.roof.faces import RoofGeometry
 from snowslide.roof.looks import triangle_looks
+
+ROOF_THICKNESS = 0.04  # [m] roof deck drawn under each face
+WALL_INSET = 0.18  # fraction of the face length the walls stand back from the eave
 
 # Roofing: metal is dark and a little glossy (as the built-in RoofMetal);
 # shingles and bitumen are matt, granular and near black; single-ply
@@ -34,6 +39,11 @@ LOOK_TEXTURES = {
     "RoofNeutral": "pigment { rgb <0.42, 0.42, 0.42> }\n"
     "  finish { ambient 0 diffuse 0.7 }",
 }
+
+
+def pov_vector(p) -> str:
+    """A POV-Ray vector ``<x, y, z>`` of a 3-sequence."""
+    return f"<{p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}>"
 
 
 def mesh_house_text(roof: RoofGeometry) -> str:
@@ -63,3 +73,41 @@ def mesh_house_text(roof: RoofGeometry) -> str:
         f" face_indices {{ {len(faces)},\n{buf.getvalue()[:-2]}\n }}\n"
         "}\n"
     )
+
+
+def _face_matrix(roof: RoofGeometry, f: int) -> str:
+    a, b, c, o = roof.across[f], roof.up[f], roof.normal[f], roof.origin[f]
+    return "matrix <" + ", ".join(f"{v:.6g}" for v in (*a, *b, *c, *o)) + ">"
+
+
+def house_text(roof: RoofGeometry) -> str:
+    """Roof faces as thin boxes under each face, fascia, and the walls below;
+    a mesh roof: the mesh itself, the whole house (render.house)."""
+    if roof.is_mesh:
+        return mesh_house_text(roof)
+    out = []
+    for f in range(roof.n_faces):
+        w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS
+        out.append(
+            f"box {{ <0, 0, {-t:.6g}>, <{w:.6g}, {length:.6g}, -0.001> "
+            f"texture {{ RoofMetal }} {_face_matrix(roof, f)} }}\n"
+            f"box {{ <-0.005, -0.004, {-2.5 * t:.6g}>, <{w + 0.005:.6g}, 0.02, "
+            f"{-t:.6g}> texture {{ Fascia }} {_face_matrix(roof, f)} }}\n"
+        )
+    lo, hi = house_box(roof)
+    eave = min(0.3, WALL_INSET * float(roof.length[0]))  # [m] eave overhang
+    lo_w = lo + np.array([0.5 * eave, eave, 0.0])
+    hi_w = hi - np.array([0.5 * eave, eave, 0.0])
+    if roof.n_faces == 1:  # a shed's back wall stands under the ridge
+        lo_w[1] = lo[1] + 0.02
+    clips = "".join(
+        f"  plane {{ {pov_vector(roof.normal[f])}, "
+        f"{float(roof.normal[f] @ roof.origin[f]) - ROOF_THICKNESS:.6g} }}\n"
+        for f in range(roof.n_faces)
+    )
+    out.append(
+        "intersection {\n"
+        f"  box {{ {pov_vector(lo_w)}, {pov_vector(hi_w)} }}\n{clips}"
+        "  texture { Wall }\n}\n"
+    )
+    return "".join(out)

@@ -21,13 +21,13 @@ from numpy.typing import NDArray
 from snowslide.io.frames import write_atomic
 from snowslide.render.camera import Camera, house_box
 from snowslide.render.colour import ColourScale, texture_list_text
+from snowslide.render.house import house_text
+from snowslide.render.house import pov_vector as _vec
 from snowslide.roof.faces import RoofGeometry
 from snowslide.roof.guards import GuardSet
 from snowslide.surface import Mesh
 
 SCENE_INC = "scene.inc"
-ROOF_THICKNESS = 0.04  # [m] roof deck drawn under each face
-WALL_INSET = 0.18  # fraction of the face length the walls stand back from the eave
 
 # Snow: bright, bluish in the shadows, lit through from behind a little
 # (the second diffuse value), faint grain, almost no highlight: not plastic.
@@ -106,10 +106,6 @@ def find_povray() -> str:
     return found
 
 
-def _vec(p) -> str:
-    return f"<{p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}>"
-
-
 def camera_text(camera: Camera, aspect: float) -> str:
     direction, right, up = camera.screen(aspect)
     return (
@@ -119,46 +115,6 @@ def camera_text(camera: Camera, aspect: float) -> str:
         f"  right {_vec(right)}\n"
         f"  up {_vec(up)}\n}}\n"
     )
-
-
-def _face_matrix(roof: RoofGeometry, f: int) -> str:
-    a, b, c, o = roof.across[f], roof.up[f], roof.normal[f], roof.origin[f]
-    return "matrix <" + ", ".join(f"{v:.6g}" for v in (*a, *b, *c, *o)) + ">"
-
-
-def house_text(roof: RoofGeometry) -> str:
-    """Roof faces as thin boxes under each face, fascia, and the walls below;
-    a mesh roof: the mesh itself, the whole house (render.house)."""
-    if roof.is_mesh:
-        from snowslide.render.house import mesh_house_text
-
-        return mesh_house_text(roof)
-    out = []
-    for f in range(roof.n_faces):
-        w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS
-        out.append(
-            f"box {{ <0, 0, {-t:.6g}>, <{w:.6g}, {length:.6g}, -0.001> "
-            f"texture {{ RoofMetal }} {_face_matrix(roof, f)} }}\n"
-            f"box {{ <-0.005, -0.004, {-2.5 * t:.6g}>, <{w + 0.005:.6g}, 0.02, "
-            f"{-t:.6g}> texture {{ Fascia }} {_face_matrix(roof, f)} }}\n"
-        )
-    lo, hi = house_box(roof)
-    eave = min(0.3, WALL_INSET * float(roof.length[0]))  # [m] eave overhang
-    lo_w = lo + np.array([0.5 * eave, eave, 0.0])
-    hi_w = hi - np.array([0.5 * eave, eave, 0.0])
-    if roof.n_faces == 1:  # a shed's back wall stands under the ridge
-        lo_w[1] = lo[1] + 0.02
-    clips = "".join(
-        f"  plane {{ {_vec(roof.normal[f])}, "
-        f"{float(roof.normal[f] @ roof.origin[f]) - ROOF_THICKNESS:.6g} }}\n"
-        for f in range(roof.n_faces)
-    )
-    out.append(
-        "intersection {\n"
-        f"  box {{ {_vec(lo_w)}, {_vec(hi_w)} }}\n{clips}"
-        "  texture { Wall }\n}\n"
-    )
-    return "".join(out)
 
 
 def sun_positions(roof: RoofGeometry) -> dict[str, str]:
