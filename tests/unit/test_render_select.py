@@ -3,11 +3,13 @@ coloured ``mesh2`` text of ``snowslide render`` (no POV-Ray, no run folder)."""
 
 from __future__ import annotations
 
+import argparse
+
 import numpy as np
 import pytest
 
 from snowslide.cli import render as render_cli
-from snowslide.render import colour, povray, select
+from snowslide.render import colour, pipeline, povray, select
 from snowslide.surface import Mesh
 
 
@@ -198,3 +200,9 @@ def test_coloured_mesh2_has_a_texture_list_and_three_indices_a_face():
 def test_cli_defaults_match_the_modules():
     assert render_cli.MAX_FRAMES == select.MAX_FRAMES
     assert render_cli.COLORS == colour.COLORS
+    assert (render_cli.WIDTH, render_cli.HEIGHT) == (pipeline.WIDTH, pipeline.HEIGHT)
+    assert (pipeline.WIDTH, pipeline.HEIGHT) == (1280, 720)  # the issue's 720p
+    parser = argparse.ArgumentParser()
+    handlers = render_cli.register(parser.add_subparsers())
+    args = parser.parse_args(["render", "run"])
+    assert (args.width, args.height) == (1280, 720) and "render" in handlers

@@ -9,6 +9,7 @@ from collections.abc import Callable
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
 MAX_FRAMES = 150  # as render.select.MAX_FRAMES (kept here: no numpy on --help)
+WIDTH, HEIGHT = 1280, 720  # as render.pipeline.WIDTH, HEIGHT [px]
 COLORS = ("snow", "moisture", "temperature")  # as render.colour.COLORS
 
 
@@ -34,8 +35,15 @@ def register(
         ),
     )
     p.add_argument("dir", help="run folder made by `snowslide run`")
-    p.add_argument("--width", type=_size, default=640, help="image width [px]")
-    p.add_argument("--height", type=_size, default=480, help="image height [px]")
+    p.add_argument(
+        "--width", type=_size, default=WIDTH, help=f"image width [px] (default {WIDTH})"
+    )
+    p.add_argument(
+        "--height",
+        type=_size,
+        default=HEIGHT,
+        help=f"image height [px] (default {HEIGHT})",
+    )
     p.add_argument(
         "--stride", type=_positive, default=1, help="render every K-th frame"
     )

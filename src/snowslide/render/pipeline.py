@@ -39,6 +39,7 @@ RENDER_DIR = "render"
 VIDEO = "snow.mp4"
 CONTACT_SHEET = "contact_sheet.png"
 SMOOTH = 4  # Taubin iterations for rendered meshes
+WIDTH, HEIGHT = 1280, 720  # [px] default image size (720p HD, 16:9)
 
 
 class RenderError(RuntimeError):
@@ -136,8 +137,8 @@ class RenderResult:
 
 def render_run(
     run_dir: str | Path,
-    width: int = 640,
-    height: int = 480,
+    width: int = WIDTH,
+    height: int = HEIGHT,
     stride: int = 1,
     preview: bool = False,
     smooth: int = SMOOTH,
