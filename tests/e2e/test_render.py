@@ -209,18 +209,22 @@ def test_panels_are_distinct_frames_first_to_last(times, expected):
     assert pick_panels(times) == expected
 
 
-def test_video_is_h264_at_the_frame_rate(synthetic_run, rendered):
+def test_video_is_h264_at_30_fps_in_real_time_captioned(synthetic_run, rendered):
     import imageio.v2 as iio
 
     reader = iio.get_reader(synthetic_run / "snow.mp4")
     try:
         meta = reader.get_meta_data()
         assert meta["codec"] == "h264"
-        assert meta["fps"] == pytest.approx(1.0 / FRAME_INTERVAL)
-        assert reader.count_frames() == len(frame_paths(synthetic_run))
-        assert reader.get_data(0).shape == (H, W, 3)
+        assert meta["fps"] == pytest.approx(30.0)
+        # real speed: each 0.1 s frame held 3 video frames at 30 fps
+        assert reader.count_frames() == 3 * len(frame_paths(synthetic_run))
+        first = reader.get_data(0)
+        assert first.shape == (H, W, 3)
     finally:
         reader.close()
+    corner = first[-H // 12 :, : W // 2].mean(axis=2) / 255.0  # the caption
+    assert (corner < 0.15).mean() > 0.3 and (corner > 0.8).sum() > 20
 
 
 def test_preview_renders_without_povray(synthetic_run, tmp_path, monkeypatch):

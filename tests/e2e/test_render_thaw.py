@@ -9,6 +9,7 @@ frame's snow position and temperature are known.
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -167,17 +168,22 @@ def test_capped_preview_renders_the_releases_as_a_captioned_time_lapse(
         assert set(range(j - select.AROUND, j + select.AROUND)) <= set(picked)
     reader = iio.get_reader(run / "snow.mp4")
     try:
-        assert reader.get_meta_data()["fps"] == pytest.approx(select.TIMELAPSE_FPS)
-        assert reader.count_frames() == 20
+        assert reader.get_meta_data()["fps"] == pytest.approx(30.0)
+        # slow frames (600 s apart) held 3 video frames (10 a second), the
+        # bursts' 1/30 s frames one each (real speed), a 0.1-0.6 s gap 3
+        gaps = np.diff(t[picked])
+        holds = np.where(gaps > 0.09, 3, np.rint(gaps * 30)).astype(int)
+        assert reader.count_frames() == holds.sum() + holds[-1]
         first = reader.get_data(0).astype(float) / 255.0
     finally:
         reader.close()
     corner = first[-H // 12 :, : W // 2]  # the caption band, lower left
     assert (corner.mean(axis=2) < 0.15).mean() > 0.3  # dark band
     assert (corner.mean(axis=2) > 0.8).sum() > 20  # white text on it
-    # the contact sheet: first, before/after each release, last, and the scale
+    # the contact sheet: first, before/after each release, last, two more in
+    # the longest stretches (the fewest panels: 8), and the scale
     sheet = rgb(run / "contact_sheet.png")
-    (sw, sh), boxes, _ = sheet_layout((W, H), 6, 4)
+    (sw, sh), boxes, _ = sheet_layout((W, H), 8, 4)
     assert sheet.shape[1] == sw and sheet.shape[0] > sh  # the legend below
     legend = sheet[sh:]
     reds = (legend[..., 0] > 0.6) & (legend[..., 2] < 0.4)
@@ -307,3 +313,55 @@ def test_a_later_frame_without_the_field_is_one_line(old_run, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "'temperature'" in err
     assert "frame_00000" not in err and "frame_" in err
+
+
+CAPTION = re.compile(r"^\d+:\d\d:\d\d(\.\d\d)?  air [+-]\d+\.\d °C$")
+
+
+def test_default_size_is_720p_video_at_30_fps_and_a_captioned_sheet(
+    thaw_run, tmp_path, monkeypatch
+):
+    """No --width/--height: 1280 x 720 frames, video and panels; the sheet's
+    8-12 panels and every video frame carry the time and the air temperature."""
+    import imageio.v2 as iio
+
+    from snowslide.render import pipeline
+
+    seen: dict[str, list] = {}
+
+    def spy(name, original):
+        def wrapper(*args, **kwargs):
+            seen[name] = [args, kwargs]
+            return original(*args, **kwargs)
+
+        monkeypatch.setattr(pipeline, name, wrapper)
+
+    spy("contact_sheet", pipeline.contact_sheet)
+    spy("write_video", pipeline.write_video)
+    run = copy_run(thaw_run, tmp_path)
+    args = ["--preview", "--max-frames", "12", "--workers", "1", "--quiet"]
+    assert main(["render", str(run), *args]) == 0
+    pngs = sorted((run / "render").glob("frame_*.png"))
+    assert rgb(pngs[0]).shape == (720, 1280, 3)
+    reader = iio.get_reader(run / "snow.mp4")
+    try:
+        meta = reader.get_meta_data()
+        assert meta["fps"] == pytest.approx(30.0) and meta["size"] == (1280, 720)
+    finally:
+        reader.close()
+    (_, _, _, captions, holds), _ = seen["write_video"]
+    assert len(captions) == len(holds) == len(pngs)
+    assert all(CAPTION.match(c) for c in captions), captions
+    t = [float(load_frame(p)["t"]) for p in frame_paths(run)]
+    picked = [int(p.stem.split("_")[1]) for p in pngs]
+    for k, c in zip(picked, captions, strict=True):  # each its frame's time, air
+        assert c == select.caption(t[k], air_c(t[k]))
+    chosen = seen["contact_sheet"][1]["chosen"]
+    fewest, most = select.SHEET_PANELS
+    assert fewest <= len(chosen) <= most
+    assert seen["contact_sheet"][1]["labels"] == captions
+    sheet = rgb(run / "contact_sheet.png")
+    _, boxes, label = sheet_layout((1280, 720), len(chosen), 4)
+    for left, _, right, bottom in boxes:  # a caption in dark text under each
+        strip = sheet[bottom : bottom + label, left:right]
+        assert (strip.mean(axis=2) < 0.4).sum() > 100

@@ -90,11 +90,38 @@ def test_sheet_panels_are_before_and_after_each_release():
     j0, j1 = (int(np.searchsorted(t, r)) for r in releases)
     late0 = int(np.argmin(np.abs(t - (releases[0] + select.AFTER_S))))
     late1 = int(np.argmin(np.abs(t - (releases[1] + select.AFTER_S))))
-    assert panels == [0, j0 - 1, late0, j1 - 1, late1, len(t) - 1]
+    story = [0, j0 - 1, late0, j1 - 1, late1, len(t) - 1]
+    assert set(story) <= set(panels)
     assert t[j0 - 1] < releases[0] < t[late0]  # just before, and on its way
-    # at most SHEET_RELEASES releases: 2 panels each and the two ends
-    many = select.sheet_panels(t, [600.5 * k for k in range(1, 10)])
-    assert len(many) <= 2 + 2 * select.SHEET_RELEASES
+    # two releases give six; the sheet takes its fewest, eight, filling the
+    # longest stretches of time at their middles: 0-6000.47 s (no clocks: the
+    # frame before the release) and 6001-10200 s
+    assert len(panels) == select.SHEET_PANELS[0] and panels == sorted(set(panels))
+    extra = sorted(set(panels) - set(story))
+    assert list(t[extra]) == [3000.0, 8400.0]  # slow frames nearest 3000.2, 8100.5
+
+
+def test_sheet_of_many_releases_has_the_first_and_the_heaviest():
+    bursts = np.arange(9 * 90) / 30.0 % 3.0 + 600.5 * np.repeat(np.arange(1, 10), 90)
+    t = np.sort(np.concatenate([np.arange(0.0, 14401.0, 600.0), bursts]))
+    releases = [600.5 * k + 1.0 for k in range(1, 10)]
+    mass = [1.0, 5.0, 2.0, 9.0, 3.0, 8.0, 4.0, 7.0, 6.0]
+    panels = select.sheet_panels(t, releases, release_mass=mass)
+    fewest, most = select.SHEET_PANELS
+    assert fewest <= len(panels) <= most
+    assert panels[0] == 0 and panels[-1] == len(t) - 1
+    shown = [r for r in releases if np.any((t[panels] > r) & (t[panels] < r + 1))]
+    # the first release, then the heaviest four (9, 8, 7, 6 kg) fill 12
+    assert shown == [releases[k] for k in (0, 3, 5, 7, 8)]
+    # a run rendered with few frames: each frame at most once
+    assert select.sheet_panels(t[:5], releases[:1]) == [0, 1, 2, 3, 4]
+
+
+def test_video_holds_are_real_time_capped():
+    t = [0.0, 600.0, 600.0 + 1 / 30, 600.0 + 2 / 30, 600.3, 1200.0]
+    assert select.video_holds(t, 30.0, 3) == [3, 1, 1, 3, 3, 3]
+    assert select.video_holds(np.arange(5) * 0.1, 30.0, 30) == [3] * 5
+    assert select.video_holds([5.0], 30.0, 3) == [1]
 
 
 def test_before_a_release_is_the_rest_frame_before_its_episode():
@@ -109,11 +136,12 @@ def test_before_a_release_is_the_rest_frame_before_its_episode():
     j = int(np.searchsorted(t, releases[0]))
     assert (t[rest], t[start], j - start) == (5400.0, 6000.0, 15)
     assert select.release_frames(t, releases[0], clocks)[:3] == (rest, start, j)
-    assert select.sheet_panels(t, releases, clocks)[1] == rest
+    assert rest in select.sheet_panels(t, releases, clocks)
+    assert j - 1 not in select.sheet_panels(t, releases, clocks)
     picked = select.select_frames(t, releases, max_frames=20, clocks=clocks)
     assert {rest, start, j} <= set(picked)
     # without clocks the release frame's predecessor stands in
-    assert select.sheet_panels(t, releases)[1] == j - 1
+    assert j - 1 in select.sheet_panels(t, releases)
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,6 @@ POV-Ray single-threaded); jobs run in a process pool over all cores.
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from collections.abc import Callable
@@ -32,7 +31,7 @@ from snowslide.render.colour import (
     legend_image,
     vertex_values,
 )
-from snowslide.render.video import contact_sheet, write_video
+from snowslide.render.video import contact_sheet, time_label, write_video
 from snowslide.roof.faces import RoofGeometry
 
 RENDER_DIR = "render"
@@ -219,20 +218,23 @@ def render_run(
     results = _run_jobs(jobs, workers, progress)
     pngs, times = [r.png for r in results], [r.t for r in results]
     thaw = select.is_thaw(summary)
-    if thaw:  # hours of physical time: a time-lapse at a fixed rate
-        fps = select.TIMELAPSE_FPS
-    elif len(frames) == len(run.frames[::stride]):  # every stride-th: real time
-        fps = 1.0 / (run.frame_interval * stride)
-    else:  # capped: as real time as the chosen frames allow
-        fps = (len(times) - 1) / max(times[-1] - times[0], 1e-9)
-    captions = None
-    if thaw:
-        air = select.air_at(summary, times)
-        captions = [select.caption(t, a) for t, a in zip(times, air, strict=True)]
+    # 30 frames/s; each frame held for its real duration, at most a tenth of
+    # a second in a thaw run (a time-lapse of its slow frames), a second else
+    fps = select.VIDEO_FPS
+    longest = fps / select.TIMELAPSE_FPS if thaw else fps * select.REALTIME_HOLD_S
+    holds = select.video_holds(times, fps, round(longest))
+    air = select.air_at(summary, times)
+    captions = [
+        select.caption(t, a) if thaw else time_label(t)
+        for t, a in zip(times, air, strict=True)
+    ]
     panels = None
     if releases:
         picked_clocks = None if clocks is None else [clocks[k] for k in picked]
-        panels = select.sheet_panels(times, release_t, picked_clocks)
+        panels = select.sheet_panels(
+            times, release_t, picked_clocks,
+            release_mass=[float(r.get("mass", 0.0)) for r in releases],
+        )  # fmt: skip
     legend = None if color == "snow" else partial(legend_image, SCALES[color])
     sheet = contact_sheet(
         pngs, times, run.path / CONTACT_SHEET,
@@ -241,7 +243,7 @@ def render_run(
     return RenderResult(
         frames=pngs,
         times=times,
-        video=write_video(pngs, run.path / VIDEO, _ffmpeg_fps(fps), captions),
+        video=write_video(pngs, run.path / VIDEO, fps, captions, holds),
         contact_sheet=sheet,
         timeline=timeline_plot(run.path),
         mesh_s=[r.mesh_s for r in results],
@@ -288,8 +290,3 @@ def _run_jobs(
                     fut.cancel()
                 raise
     return [done[job.png] for job in jobs]
-
-
-def _ffmpeg_fps(fps: float) -> float:
-    """The frame rate rounded to 1e-3 (ffmpeg wants a clean rational)."""
-    return max(round(fps, 3), 1e-3) if math.isfinite(fps) else 30.0

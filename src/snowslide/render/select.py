@@ -22,8 +22,10 @@ from snowslide.io.frames import load_frame
 MAX_FRAMES = 150  # default --max-frames: ~2 min of POV-Ray on 2 cores
 AROUND = 3  # frames kept before and after each release
 AFTER_S = 0.5  # [s] after a release: the block in the air (a 3 m eave: ~0.8 s fall)
-SHEET_RELEASES = 3  # releases on a contact sheet (a before and an after each)
-TIMELAPSE_FPS = 10.0  # [1/s] video rate of a thaw run's time-lapse
+SHEET_PANELS = (8, 12)  # fewest and most panels of a sheet with releases
+VIDEO_FPS = 30.0  # [1/s] the video's frame rate (issue 34)
+TIMELAPSE_FPS = 10.0  # [1/s] a time-lapse's slow frames go by at this rate
+REALTIME_HOLD_S = 1.0  # [s] the longest a frame of a real-time video is shown
 
 
 def is_thaw(summary: dict[str, Any]) -> bool:
@@ -147,19 +149,65 @@ def sheet_panels(
     times: Sequence[float],
     release_times: Sequence[float],
     clocks: Sequence[str | None] | None = None,
-    n: int = SHEET_RELEASES,
+    release_mass: Sequence[float] | None = None,
+    panels: tuple[int, int] = SHEET_PANELS,
 ) -> list[int]:
-    """Contact-sheet panels of a run with releases: the first frame, for each of
-    the first ``n`` releases the frame at rest before it and the frame nearest
-    AFTER_S after it (:func:`release_frames`), and the last frame; each once,
-    in time order. ``times``/``clocks`` are the rendered frames'."""
+    """Contact-sheet panels of a run with releases, ``panels`` = (fewest, most):
+    the first and the last frame; for the first release, then the others
+    heaviest first (``release_mass`` [kg]; without it, in time order), the
+    frame at rest before it and the frame nearest AFTER_S after it
+    (:func:`release_frames`) while the sheet has room; then, while it has
+    fewer than the fewest, the frame nearest the middle of the longest stretch
+    of time between two panels. Each frame once, in time order; ``times`` /
+    ``clocks`` are the rendered frames' (a run rendered with fewer frames gets
+    fewer panels)."""
+    fewest, most = panels
     t = np.asarray(times, np.float64)
-    picks = [0]
-    for t_release in list(release_times)[:n]:
-        before, _, _, late = release_frames(t, float(t_release), clocks)
-        picks += [before, late]
-    picks.append(len(t) - 1)
-    return sorted(dict.fromkeys(picks))
+    picks = dict.fromkeys([0, len(t) - 1])
+    mass = list(release_mass) if release_mass is not None else []
+    order = sorted(
+        range(len(release_times)),
+        key=lambda r: -float(mass[r]) if r < len(mass) else 0.0,
+    )
+    if order:  # the first release leads
+        first = int(np.argmin(np.asarray(release_times, np.float64)))
+        order = [first] + [r for r in order if r != first]
+    for r in order:
+        before, _, _, late = release_frames(t, float(release_times[r]), clocks)
+        new = [p for p in (before, late) if p not in picks]
+        if len(picks) + len(new) <= most:
+            picks.update(dict.fromkeys(new))
+    chosen = sorted(picks)
+    while len(chosen) < min(fewest, len(t)):
+        gaps = np.diff(t[chosen])
+        for g in np.argsort(-gaps, kind="stable"):  # longest stretch first
+            a, b = chosen[g], chosen[g + 1]
+            if b - a > 1:
+                inner = np.arange(a + 1, b)
+                mid = 0.5 * (t[a] + t[b])
+                chosen.append(int(inner[np.argmin(np.abs(t[inner] - mid))]))
+                chosen.sort()
+                break
+        else:  # every frame is a panel already
+            break
+    return chosen
+
+
+def video_holds(times: Sequence[float], fps: float, max_hold: int) -> list[int]:
+    """Video frames each rendered frame is held for: its time to the next
+    frame at ``fps`` (real speed: a dynamic frame 1/30 s long is one frame at
+    30 fps), at least one and at most ``max_hold``; the last frame as the one
+    before it.
+
+    times    : (F,) rendered frame times [s], ascending
+    max_hold : the most video frames one frame is held (a time-lapse's
+               slow frames, hours apart, each go by in ``max_hold / fps`` s)
+    """
+    t = np.asarray(times, np.float64)
+    if len(t) == 0:
+        return []
+    hold = np.clip(np.rint(np.diff(t) * fps), 1, max_hold).astype(int).tolist()
+    return hold + [hold[-1] if hold else 1]
 
 
 def frame_clocks(

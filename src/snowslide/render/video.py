@@ -22,12 +22,15 @@ def write_video(
     path: str | Path,
     fps: float,
     captions: Sequence[str] | None = None,
+    holds: Sequence[int] | None = None,
 ) -> Path:
     """H.264 MP4 (yuv420p, plays everywhere) of the PNGs, written atomically.
 
     Odd image sizes are padded by one edge pixel (yuv420p needs even sizes).
-    captions : one text a frame, drawn in its lower left corner (a time-lapse's
-               clock); None draws none
+    captions : one text a frame, drawn in its lower left corner (its time, and
+               a thaw run's air temperature); None draws none
+    holds    : video frames each PNG is shown for (default one each;
+               :func:`snowslide.render.select.video_holds`)
     """
     import imageio.v3 as iio
     import imageio_ffmpeg
@@ -54,7 +57,8 @@ def write_video(
             img = _even_rgb(iio.imread(png), h, w)
             if captions is not None:
                 img = _captioned(img, captions[k])
-            writer.send(np.ascontiguousarray(img))
+            for _ in range(1 if holds is None else max(1, int(holds[k]))):
+                writer.send(np.ascontiguousarray(img))
         writer.close()
         os.replace(tmp, path)
     finally:
