@@ -24,7 +24,7 @@ from snowslide.render.camera import default_camera
 from snowslide.render.video import sheet_layout
 from snowslide.scene.roof import build_roof
 
-W, H = 160, 120  # [px]
+W, H = 320, 180  # [px] 16:9 as the default; the block on the ground ~12 px wide
 R = 0.03  # [m]
 RELEASES = (6000.5, 9000.2)  # [s]
 BURST = 60  # dynamic frames at 1/30 s from each release on

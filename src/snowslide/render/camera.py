@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from snowslide.roof.faces import RoofGeometry
 
 LANDING = 0.45  # ground kept in view in front of the eave, / eave height [-]
+G = 9.81  # [m/s^2] gravity (DESIGN §1)
 
 
 @dataclass(frozen=True)
@@ -83,26 +84,34 @@ def house_box(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.float
     return lo, hi
 
 
+def landing_reach(roof: RoofGeometry) -> float:
+    """How far [m] in front of a built-in roof's main eave (the first face's,
+    y = 0) sliding snow can land: a point sliding the whole face from the
+    ridge without friction, then thrown from the eave to the ground. Any
+    friction, adhesion or a pack that starts below the ridge lands nearer
+    (the default shed: 3.8 m against a run's farthest 3.7 m); at least
+    ``LANDING`` times the eave's height."""
+    f = int(roof.roof_faces[0])
+    down = -roof.up[f]  # (0, cos t, -sin t) on a face descending toward +y
+    v = math.sqrt(2.0 * G * float(roof.length[f]) * max(-float(down[2]), 0.0))
+    h = float(roof.origin[f, 2])
+    vz = -v * float(down[2])  # [m/s] downward speed at the eave
+    t = (-vz + math.sqrt(vz * vz + 2.0 * G * h)) / G  # fall from the eave
+    return max(v * float(down[1]) * t, LANDING * h)
+
+
 def key_points(roof: RoofGeometry) -> NDArray[np.float64]:
     """(M, 3) points [m] a view must hold: the house to a snow depth above the
-    ridge, and the ground in front of the eave where sliding snow lands (a
-    mesh roof: in front of its main eave, :meth:`snowslide.roof.eaves.Eaves.main`)."""
+    ridge, and the ground in front of the eave where sliding snow lands
+    (:func:`landing_reach`; a mesh roof: in front of its main eave,
+    :meth:`snowslide.roof.eaves.Eaves.main`, out to ``LANDING`` times its
+    height)."""
     lo, hi = house_box(roof)
     hi = hi + np.array([0.0, 0.0, 0.3])
     if roof.is_mesh:
         return np.vstack([_box_corners(lo, hi), _landing_points(roof)])
-    eave = float(roof.origin[0, 2])
-    land = (lo[0], 0.0, 0.0), (hi[0], LANDING * eave, 0.0)
-    boxes = [(lo, hi), (np.array(land[0]), np.array(land[1]))]
-    return np.array(
-        [
-            (a[0] if i else b[0], a[1] if j else b[1], a[2] if k else b[2])
-            for a, b in boxes
-            for i in (0, 1)
-            for j in (0, 1)
-            for k in (0, 1)
-        ]
-    )
+    land = np.array([lo[0], 0.0, 0.0]), np.array([hi[0], landing_reach(roof), 0.0])
+    return np.vstack([_box_corners(lo, hi), _box_corners(*land)])
 
 
 def _box_corners(lo: NDArray, hi: NDArray) -> NDArray[np.float64]:
@@ -134,7 +143,8 @@ def _view_frame(roof: RoofGeometry) -> tuple[NDArray, NDArray, float]:
     """(outward, along) horizontal unit vectors of the main eave and its z:
     the built-in roofs' (+y, +x, eave height); a mesh: its main eave's."""
     if not roof.is_mesh:
-        return np.array([0.0, 1.0]), np.array([1.0, 0.0]), float(roof.origin[0, 2])
+        f = int(roof.roof_faces[0])
+        return np.array([0.0, 1.0]), np.array([1.0, 0.0]), float(roof.origin[f, 2])
     from snowslide.roof.eaves import eaves
 
     if len(roof.eave_segments) == 0:  # no open lower edge: as a built-in roof,
@@ -149,21 +159,25 @@ def _view_frame(roof: RoofGeometry) -> tuple[NDArray, NDArray, float]:
 def default_camera(
     roof: RoofGeometry,
     hfov_deg: float = 50.0,
-    azimuth_deg: float = 55.0,
-    eye_height: float = 0.7,
-    margin: float = 0.06,
-    aspect: float = 4.0 / 3.0,
+    azimuth_deg: float = 40.0,
+    eye_height: float = 1.15,
+    margin: float = 0.05,
+    aspect: float = 16.0 / 9.0,
 ) -> Camera:
-    """The view of the paper's Figs. 4-5: from the side of the eave, below it,
-    looking up at the eave, framing the house and the ground in front of it
-    (where the snow lands, y > 0).
+    """A three-quarter view of the house that shows the eave where the snow
+    leaves: from in front of the main eave (+y, where the snow lands) and to
+    one side (+x), a little above the eave, looking at the middle of the
+    house and the ground it throws snow onto, as close as frames them both.
 
     A mesh roof is seen the same way from its main eave: bearings and heights
     are then from that eave's outward normal toward its ``along`` direction,
     and its height.
 
-    azimuth_deg : camera bearing from +y toward +x [deg] (90: along the eave)
-    eye_height  : camera height / eave height [-]
+    azimuth_deg : camera bearing from +y toward +x [deg] (0: square on to the
+                  eave, 90: along it); 40 shows the eave's face and the gable
+                  end's wall
+    eye_height  : camera height / eave height [-]; above 1 the roof's snow
+                  shows, not only its edge
     margin      : free border, fraction of the image size [-]
     """
     pts = key_points(roof)
