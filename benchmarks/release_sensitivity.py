@@ -132,7 +132,7 @@ def table(root: Path) -> None:
             f"| {name} | {', '.join(sets) or 'defaults'} | {water_s} | {onset_s} | "
             f"{len(r['releases'])}: {fmt_releases(r['releases'])} | "
             f"{100 * r['off_end']:.0f} % | {r['eave_ratio']:.2g} | {throw} | "
-            f"{h['impact_energy_j_per_m'] / 1e3:.1f} | {r['wall'] / 60:.0f} min |"
+            f"{h['impact_energy_j_per_m'] / 1e3:.1f} | {r['wall']:.0f} s |"
         )
 
 
