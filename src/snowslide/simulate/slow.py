@@ -20,6 +20,11 @@ One slow step of ``dt`` seconds, with the mechanics quasi-static:
    new rest lengths and positions (the overhang sags, the pack settles on the
    roof); the physical clock advances by ``dt`` alone.
 
+The fragments (analysis.fragments: the connected components of the intact
+bonds) that the glide, the step's length (:func:`glide_step_limit`) and
+:func:`roof_motion` read are labelled once and kept (:class:`FragmentLabels`)
+until a bond breaks: a slow step in which none breaks labels nothing again.
+
 If a bond breaks or the snow's bulk moves faster than ``EVENT_SPEED`` (a
 block of it, or more than 1 % of its mass: :func:`roof_motion`) in those
 steps (kinetic damping keeps the quasi-static response slower), the snow is
@@ -34,6 +39,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from snowslide.analysis.blocks import fragments
 from snowslide.analysis.impacts import weighted_quantile
@@ -69,6 +75,30 @@ class SlowStep:
     glide: float
 
 
+class FragmentLabels:
+    """The fragments of ``model``'s intact bonds (analysis.fragments), labelled
+    again only when ``state.intact`` differs from the flags they were labelled
+    from: the labels depend on nothing else (the bond topology is the
+    model's). Call it with a state; the (N,) labels it returns are read-only
+    and shared with the next caller."""
+
+    __slots__ = ("_intact", "_labels", "model")
+
+    def __init__(self, model) -> None:
+        self.model = model
+        self._intact: NDArray[np.bool_] | None = None
+        self._labels: NDArray[np.int32] | None = None
+
+    def __call__(self, state) -> NDArray[np.int32]:
+        intact = state.intact
+        if self._labels is None or not np.array_equal(intact, self._intact):
+            m = self.model
+            labels = fragments(m.n, m.bonds.i, m.bonds.j, intact)
+            labels.flags.writeable = False
+            self._labels, self._intact = labels, intact.copy()
+        return self._labels
+
+
 def creep(model, state, constants, dt: float) -> None:
     """Relax every intact bond's Maxwell dashpot over ``dt`` [s] in place."""
     b = model.bonds
@@ -87,11 +117,14 @@ def creep(model, state, constants, dt: float) -> None:
                 state.intact)  # fmt: skip
 
 
-def glide_speeds(model, state, constants):
+def glide_speeds(model, state, constants, labels=None):
     """(labels (N,), speed per fragment [m/s], downslope unit per fragment (F, 3)):
-    the quasi-static glide of every fragment (module docstring, step 3)."""
+    the quasi-static glide of every fragment (module docstring, step 3).
+    ``labels``: the state's fragments (:class:`FragmentLabels`), labelled
+    when None."""
     roof, surf = model.roof, model.surfaces
-    labels = fragments(model.n, model.bonds.i, model.bonds.j, state.intact)
+    if labels is None:
+        labels = fragments(model.n, model.bonds.i, model.bonds.j, state.intact)
     n_frag = int(labels.max()) + 1 if len(labels) else 0
     face = state.roof_face
     touching = model.roof.touches_roof(face)  # fragments glide on roof faces
@@ -139,20 +172,20 @@ def glide_speeds(model, state, constants):
     return labels, speed, down
 
 
-def glide(model, state, constants, dt: float) -> float:
+def glide(model, state, constants, dt: float, labels=None) -> float:
     """Move every gliding fragment by its quasi-static glide over ``dt`` [s];
-    returns the largest glide [m]."""
-    labels, speed, down = glide_speeds(model, state, constants)
+    returns the largest glide [m]. ``labels`` as for :func:`glide_speeds`."""
+    labels, speed, down = glide_speeds(model, state, constants, labels)
     if not speed.any():
         return 0.0
     state.x += (speed * dt)[labels, None] * down[labels]
     return float(speed.max() * dt)
 
 
-def glide_step_limit(model, state, constants) -> float:
+def glide_step_limit(model, state, constants, labels=None) -> float:
     """The longest slow step [s] in which no fragment glides more than
-    ``MAX_GLIDE`` radii."""
-    _, speed, _ = glide_speeds(model, state, constants)
+    ``MAX_GLIDE`` radii. ``labels`` as for :func:`glide_speeds`."""
+    _, speed, _ = glide_speeds(model, state, constants, labels)
     fastest = float(speed.max()) if len(speed) else 0.0
     if fastest <= 0.0:
         return MAX_STEP
@@ -239,19 +272,25 @@ def roof_motion(model, state, labels=None) -> RoofMotion:
     return RoofMotion(float(speed[moving].max()), bulk)
 
 
-def slow_step(engine, dt: float, thermal=None) -> SlowStep:
-    """One slow step of ``dt`` [s] (module docstring) on ``engine``'s state."""
+def slow_step(
+    engine, dt: float, thermal=None, labels: FragmentLabels | None = None
+) -> SlowStep:
+    """One slow step of ``dt`` [s] (module docstring) on ``engine``'s state.
+    ``labels``: the run's :class:`FragmentLabels` (a loop of slow steps keeps
+    one, so a step labels only when a bond has broken), a new one when None."""
     model, state = engine.model, engine.state
+    if labels is None:
+        labels = FragmentLabels(model)
     t0 = engine.t
     if thermal is not None:
         thermal.step(state, t0, dt)
         engine.refresh_constants()
     creep(model, state, engine.constants, dt)
-    moved = glide(model, state, engine.constants, dt)
+    moved = glide(model, state, engine.constants, dt, labels(state))
     intact0 = int(state.intact.sum())
     status = relax(engine)
     engine.set_time(t0 + dt)  # the relaxation: the quasi-static response in dt
     broken = intact0 - int(state.intact.sum())
-    motion = roof_motion(model, state)
+    motion = roof_motion(model, state, labels(state))
     event = status != 0 or broken > 0 or motion.bulk > EVENT_SPEED
     return SlowStep(event=event, broken=broken, speed=motion.fastest, glide=moved)

@@ -53,6 +53,7 @@ from snowslide.simulate.signals import StopSignals
 from snowslide.simulate.slow import (
     MAX_STEP,
     RELAX_STEPS,
+    FragmentLabels,
     glide_step_limit,
     roof_motion,
     slow_step,
@@ -100,6 +101,8 @@ class ThawJob:
         stop.check()
         self.engine = Engine(model, scene.state, dt, thaw=True)
         self.engine.advance(0)  # compile outside the timed loop
+        # the slow clock's fragments, labelled again only when a bond breaks
+        self.labels = FragmentLabels(model)
         stop.phase = "before stepping"
         self.steps_per_frame = max(1, round(scenario.output.frame_interval / dt))
         self.chunk = 8  # steps of the next dynamic call (simulate.calls)
@@ -261,8 +264,9 @@ class ThawJob:
                 t0 = time.perf_counter()
                 if self.mode == "slow":
                     limit = glide_step_limit(
-                        engine.model, engine.state, engine.constants
-                    )
+                        engine.model, engine.state, engine.constants,
+                        self.labels(engine.state),
+                    )  # fmt: skip
                     dt = min(self.scenario.thermal.slow_step, limit,
                              self.next_slow - t, duration - t)  # fmt: skip
                     dt = max(dt, 1e-6)
@@ -325,7 +329,7 @@ class ThawJob:
         return self.summary
 
     def _slow(self, dt: float, _n: int):
-        return slow_step(self.engine, dt, self.thermal)
+        return slow_step(self.engine, dt, self.thermal, self.labels)
 
     def _after_dynamic_frame(self, labels) -> None:
         engine = self.engine
