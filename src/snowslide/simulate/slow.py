@@ -91,7 +91,8 @@ class FragmentLabels:
 
     def __call__(self, state) -> NDArray[np.int32]:
         intact = state.intact
-        if self._labels is None or not np.array_equal(intact, self._intact):
+        cached = self._intact
+        if cached is None or self._labels is None or not np.array_equal(intact, cached):
             m = self.model
             labels = fragments(m.n, m.bonds.i, m.bonds.j, intact)
             labels.flags.writeable = False
