@@ -220,7 +220,7 @@ def test_coloured_mesh2_has_a_texture_list_and_three_indices_a_face():
     scale = colour.SCALES["temperature"]
     text = povray.frame_text(TRIANGLES, (scale, np.array([-10.0, -5.0, 0.0, -2.5])))
     assert f"texture_list {{ {colour.LEVELS}," in text
-    assert text.count("texture { Snow pigment { rgb") == colour.LEVELS
+    assert text.count("texture { SnowMatte pigment { rgb") == colour.LEVELS
     assert "<0,1,2>,0,32,63,\n<1,3,2>,32,47,63\n" in text
     assert text.startswith(SNOW_FRAME_TEXT.split(" face_indices")[0])
 

@@ -29,17 +29,43 @@ from snowslide.surface import Mesh
 
 SCENE_INC = "scene.inc"
 
-# Snow: bright, bluish in the shadows, lit through from behind a little
-# (the second diffuse value), faint grain, almost no highlight: not plastic.
+# Snow: a white that scatters light inside it, drawn without POV-Ray's
+# subsurface light transport (4x to 18x the time of a frame: benchmarks/LOG.md,
+# 2026-12-25): the light that comes back out of the snow's depth is a bluish
+# glow in its shade (emission: the blue of the long paths through ice) and a
+# soft terminator (brilliance < 1: the lit side wraps round a block as light
+# diffused under the surface does); diffuse 0.68 keeps sunlit snow below
+# white, so its shape reads; a fine grain; and a faint sparkle in the sun:
+# GLINT_FRACTION of cells GLINT_CELL across (about a pixel of the default view)
+# are ice facets, each tilted its own way, with a sharp highlight; in the
+# shade they do not glint.
+GLINT_CELL = 0.012  # [m]
+GLINT_FRACTION = 0.02  # [-]
 _MATERIALS = """\
+#declare SnowFinish = finish {
+  ambient 0 emission rgb <0.045, 0.06, 0.1>
+  diffuse 0.68 brilliance 0.7
+  specular 0.04 roughness 0.08
+}
+// plain snow (the coloured fields paint their pigment on it)
+#declare SnowMatte = texture {
+  pigment { rgb <0.92, 0.95, 1.0> }
+  normal { granite 0.15 scale 0.012 }
+  finish { SnowFinish }
+}
+// a glint: a clear layer over the snow that adds only a highlight, its ice
+// facets tilted every way (the snow under it keeps its own shading)
+#declare GlintLayer = texture {
+  pigment { rgbt 1 } normal { granite 2 scale 0.015 }
+  finish { ambient 0 diffuse 0 specular 2.5 roughness 0.1 }
+}
+// the glints' cells as a function: a texture scaled as a whole would scale
+// its entries' grain as well
+#declare GlintCells = function { pattern { cells scale <GLINT_CELL> } }
+#declare SnowGlint = texture { SnowMatte } texture { GlintLayer }
 #declare Snow = texture {
-  pigment { rgb <0.94, 0.96, 1.0> }
-  normal { granite 0.12 scale 0.02 }
-  finish {
-    ambient 0 emission rgb <0.035, 0.045, 0.07>
-    diffuse 0.82, 0.28 brilliance 0.8
-    specular 0.06 roughness 0.06
-  }
+  function { GlintCells(x, y, z) }
+  texture_map { [<GLINT_LEVEL> SnowMatte] [<GLINT_LEVEL> SnowGlint] }
 }
 #declare RoofMetal = texture {
   pigment { rgb <0.16, 0.19, 0.22> }
@@ -60,16 +86,25 @@ _MATERIALS = """\
   normal { bumps 0.3 scale 0.05 }
   finish { ambient 0 diffuse 0.8 }
 }
-// a snow cover: the snow's white, a little rougher, softly undulating
-#declare SnowCover = texture {
-  pigment { rgb <0.9, 0.92, 0.96> }
+// a snow cover: the snow's white, a little rougher, softly undulating, as
+// faintly sparkling (its grain and glints as the snow's); beyond 36-60 m from
+// the house smooth (sub-pixel bumps there only grey the ground toward the
+// horizon, where it should meet the sky's pale rim)
+#declare SnowCoverFar = texture {
+  pigment { rgb <0.9, 0.93, 0.97> } finish { SnowFinish diffuse 0.82 }
+}
+#declare SnowCoverNear = texture {
+  pigment { rgb <0.9, 0.93, 0.97> }
   normal { average normal_map {
-    [1 bumps 0.25 scale 0.6] [1 granite 0.08 scale 0.03] } }
-  finish {
-    ambient 0 emission rgb <0.03, 0.04, 0.06>
-    diffuse 0.8, 0.2 brilliance 0.8
-    specular 0.04 roughness 0.08
-  }
+    [1 bumps 0.25 scale 0.6] [1 granite 0.12 scale 0.012] } }
+  finish { SnowFinish diffuse 0.82 }
+}
+#declare SnowCoverGlint = texture { SnowCoverNear } texture { GlintLayer }
+#declare SnowCover = texture {
+  function { min(1, sqrt(x * x + y * y) / 60) }  // [-] 1 at 60 m out
+  texture_map { [0.6 function { GlintCells(x, y, z) } texture_map {
+      [<GLINT_LEVEL> SnowCoverNear] [<GLINT_LEVEL> SnowCoverGlint] }]
+    [1.0 SnowCoverFar] }
 }
 """
 GROUND_TEXTURES = {"snow": "SnowCover", "rigid": "Paving"}
@@ -78,9 +113,12 @@ _SKY_AND_LIGHT = """\
 sky_sphere { pigment { gradient z
   color_map { [0.0 rgb <0.78, 0.83, 0.9>] [0.06 rgb <0.56, 0.68, 0.88>]
               [0.3 rgb <0.3, 0.47, 0.8>] [1.0 rgb <0.2, 0.36, 0.72>] } } }
-light_source { <SUN> rgb <1.0, 0.97, 0.9> * 1.25
+// parallel: the same sun on the house and on the ground out to the horizon
+// (a point light 200 m off dims the far ground to a grey band)
+light_source { <SUN> rgb <1.0, 0.97, 0.9> * 1.25 parallel point_at <0, 0, 0>
   area_light <0.9, 0, 0>, <0, 0.9, 0>, 3, 3 adaptive 0 jitter orient circular }
-light_source { <FILL> rgb <0.5, 0.6, 0.75> * 0.55 shadowless }
+light_source { <FILL> rgb <0.5, 0.6, 0.75> * 0.42 shadowless
+  parallel point_at <0, 0, 0> }
 light_source { <BOUNCE> rgb <0.32, 0.3, 0.28> * 0.35 shadowless }
 """
 
@@ -121,8 +159,8 @@ def sun_positions(roof: RoofGeometry) -> dict[str, str]:
     lo, hi = house_box(roof)
     s = max(float(np.max(hi - lo)), 3.0)
     return {
-        "<SUN>": _vec((14.0 * s, 18.0 * s, 22.0 * s)),
-        "<FILL>": _vec((-6.0 * s, 10.0 * s, 12.0 * s)),
+        "<SUN>": _vec((-7.0 * s, 14.0 * s, 15.0 * s)),
+        "<FILL>": _vec((12.0 * s, 2.0 * s, 9.0 * s)),
         "<BOUNCE>": _vec((2.0 * s, 4.0 * s, -6.0 * s)),
     }
 
@@ -139,7 +177,9 @@ def scene_text(
         "// snowslide: static scene (sky, light, ground, house, roof, camera)\n"
         "#version 3.7;\n"
         "global_settings { assumed_gamma 1.0 max_trace_level 6 }\n"
-        + _MATERIALS
+        + _MATERIALS.replace("<GLINT_CELL>", f"{GLINT_CELL:g}").replace(
+            "<GLINT_LEVEL>", f"{1.0 - GLINT_FRACTION:g}"
+        )
         + sky
         + camera_text(camera, aspect)
         + f"plane {{ z, 0 texture {{ {GROUND_TEXTURES[ground]} }} }}\n"
@@ -182,7 +222,7 @@ def mesh2_text(
     buf = io.StringIO()
     np.savetxt(buf, np.hstack([f, level]), fmt="<%d,%d,%d>,%d,%d,%d", newline=",\n")
     return (
-        head + texture_list_text(scale, texture)
+        head + texture_list_text(scale, f"{texture}Matte")
         + f" face_indices {{ {len(f)},\n{buf.getvalue()[:-2]}\n }}\n"
         f" texture {{ {texture} }}\n}}\n"
     )  # fmt: skip
