@@ -46,7 +46,7 @@ nav:
       - The default scene: default-scene.md
   - Capabilities:
       - Thaw: thaw.md
-      - Mesh roofs and snow guards: roofs.md
+      - Roofs, houses and snow guards: roofs.md
       - Hazard and sweeps: hazard.md
       - The engineer's report: report.md
       - Calibration and the lab: calibration.md

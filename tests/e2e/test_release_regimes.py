@@ -24,6 +24,7 @@ WARM = {
     "snowpack.nx": 8, "snowpack.ny": 16, "snowpack.nz": 3,
     "snowpack.radius": 0.05, "snowpack.eave_gap": 0.1,
     "roof.length": 2.0, "roof.width": 1.0, "roof.pitch_deg": 40.0,
+    "roof.walls": False,  # the roof alone (a 1 m roof leaves no room for a house)
     "roof.material": "metal",
     "weather.model": "constant", "weather.air_c": 2.0,
     "thermal.snow_initial_c": -0.3, "thermal.roof_u_value": 2.5,

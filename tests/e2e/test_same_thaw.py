@@ -32,6 +32,8 @@ pytestmark = pytest.mark.heavy  # two thaw runs of a small pack: a minute or two
 SETS = [
     "--set", "snowpack.nx=6", "--set", "snowpack.ny=6", "--set", "snowpack.nz=2",
     "--set", "roof.length=1.2", "--set", "roof.width=1.0",
+    # the roof alone (no room for a house under 1 m), its cold eave as before
+    "--set", "roof.walls=false", "--set", "roof.cold_eave=0.65",
     "--set", "simulation.duration=10800.0", "--set", "simulation.threads=1",
     "--set", "output.slow_frame_interval=600.0",
     # float64 frames: the State's bits (float32 frames could round away a

@@ -113,6 +113,7 @@ def test_thaw_resume_is_bit_for_bit(tmp_path):
     sets = [
         "--set", "snowpack.nx=6", "--set", "snowpack.ny=6", "--set", "snowpack.nz=2",
         "--set", "roof.length=1.2", "--set", "roof.width=1.0",
+        "--set", "roof.walls=false", "--set", "roof.cold_eave=0.65",
         "--set", "simulation.duration=18000.0", "--set", "simulation.threads=1",
         "--set", "simulation.checkpoint_every=10",
         "--set", "output.slow_frame_interval=300.0",

@@ -16,7 +16,7 @@ from snowslide.scene.snowpack import RIDGE_CLEARANCE
 R, LENGTH, PITCH = 0.06, 2.0, 40.0
 GABLE = {
     "roof.shape": "gable", "roof.length": LENGTH, "roof.width": 1.0,
-    "roof.pitch_deg": PITCH, "snowpack.nx": 8, "snowpack.ny": 22,
+    "roof.walls": False, "roof.pitch_deg": PITCH, "snowpack.nx": 8, "snowpack.ny": 22,
     "snowpack.nz": 3, "snowpack.radius": R, "snowpack.eave_gap": 0.1,
 }  # fmt: skip
 

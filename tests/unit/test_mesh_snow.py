@@ -188,7 +188,9 @@ def test_shed_mesh_gives_the_built_in_pack(lattice):
     along, across = pack_extent(p.lattice, p.radius, p.nx, p.ny, p.nz)
     # a roof the block just fits: half a column, half a row, half a layer spare
     width, length = across + r, gap + along + 0.5 * dy
-    sc = base.with_overrides({"roof.width": width, "roof.length": length}).resolved()
+    sc = base.with_overrides(
+        {"roof.width": width, "roof.length": length, "roof.walls": False}
+    ).resolved()  # the roof alone: a 1 m roof leaves no room for a house
     geo = build_roof(sc.roof)
     local = lattice_local(sc.snowpack, np.random.default_rng(7))
     face = np.column_stack(
@@ -204,7 +206,8 @@ def test_shed_mesh_gives_the_built_in_pack(lattice):
 
 
 def test_built_in_gable_as_a_mesh():
-    sc = Scenario().with_overrides({"roof.shape": "gable"}).resolved()
+    walls = {"roof.walls": False}  # the roof's faces alone
+    sc = Scenario().with_overrides({"roof.shape": "gable", **walls}).resolved()
     roof = roof_from_geometry(build_roof(sc.roof))
     assert roof.n_facets == 2 and roof.facet_is_roof.all()
     assert len(roof.vertices) == 6  # the shared ridge is welded

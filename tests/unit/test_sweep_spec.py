@@ -205,11 +205,16 @@ def test_runs_that_use_no_mesh_keep_their_hash():
     the wet interface's two regimes changed the materials' resolved
     glide_viscosity and added their wet_strength (a change of the physics,
     so runs made before it are run again), and the default scene took a cold
-    eave."""
+    eave. A house under the roof (roof.walls) changes where the snow lands,
+    so it changes the hash; the roof without one keeps the hash it had."""
     from snowslide.config import Scenario
     from snowslide.sweep.spec import run_key
 
-    assert run_key(Scenario()) == "7fe70515c8f9b166"
-    assert run_key(Scenario.default()) == "a72b5fa3c16ce600"
+    bare = {"roof.walls": False}
+    assert run_key(Scenario().with_overrides(bare)) == "7fe70515c8f9b166"
+    old_default = Scenario.default().with_overrides({**bare, "roof.cold_eave": 0.65})
+    assert run_key(old_default) == "a72b5fa3c16ce600"
+    assert run_key(Scenario()) == "60961b0db40c17cd"
+    assert run_key(Scenario.default()) == "0c907d3867746cdd"
     mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
     assert run_key(mesh) != run_key(Scenario())

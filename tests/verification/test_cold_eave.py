@@ -26,7 +26,7 @@ def _scene():
             "snowpack.radius": 0.05, "snowpack.jitter": 0.0,
             "snowpack.density_min": 350.0, "snowpack.density_max": 350.0,
             "snowpack.eave_gap": 0.1,
-            "roof.length": 2.0, "roof.width": 1.0,
+            "roof.length": 2.0, "roof.width": 1.0, "roof.walls": False,
         }
     )  # fmt: skip
     scenario = scenario.resolved()

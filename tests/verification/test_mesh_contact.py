@@ -229,7 +229,7 @@ def test_the_built_in_gable_as_a_mesh_gives_the_same_run():
     from snowslide.scene.mesh.roof import roof_from_geometry
 
     sc = Scenario().with_overrides(
-        {"roof.shape": "gable", "snowpack.nx": 8, "snowpack.ny": 6,
+        {"roof.shape": "gable", "roof.walls": False, "snowpack.nx": 8, "snowpack.ny": 6,
          "snowpack.nz": 2, "roof.adhesion": 0.0, "snowpack.eave_gap": 0.2}
     )  # fmt: skip
     runs = []

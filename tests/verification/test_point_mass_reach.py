@@ -43,6 +43,7 @@ def loose_row(mu: float, pitch: float, n: int = 3) -> Scenario:
             "roof.pitch_deg": pitch,
             "roof.length": L,
             "roof.width": 1.0,
+            "roof.walls": False,  # the roof alone: no house under 1 m
             "roof.eave_height": H,
             "roof.mu_static": mu,
             "roof.mu_kinetic": mu,

@@ -18,7 +18,9 @@ frame of contact alone is up to ``v_y / 30`` (~0.15 m) past it.
 Throw distance is the landing point's distance beyond the eave on its side of
 the ridge (DESIGN §1: ``y`` for a shed roof, whose eave is at ``y = 0``); on a
 mesh roof, beyond its nearest eave segment in plan, outward
-(:mod:`snowslide.analysis.hazard_mesh`).
+(:mod:`snowslide.analysis.hazard_mesh`). Throw from the wall adds the distance
+in plan from that eave to the wall under it (the house's overhang,
+:func:`snowslide.roof.eaves.wall_setbacks`): where people walk and cars park.
 The deposit is the snow of the last frame that has landed (members of landed
 fragments, off the roof); its depth is the snow's own volume ``mass /
 density`` (DESIGN §2: the packing volume of a particle) per area of ground.
@@ -36,6 +38,8 @@ import numpy as np
 
 from snowslide.analysis.impacts import G, LandingPass, landings, weighted_quantile
 from snowslide.io.geometry import load_geometry
+from snowslide.roof.eaves import eaves as eave_lines
+from snowslide.roof.eaves import wall_setbacks
 
 BLOCK_MIN = 10  # particles in a block (as analysis.block_figures)
 DEPOSIT_QUANTILES = (0.01, 0.99)  # deposit edges: 98 % of its mass between them
@@ -57,6 +61,11 @@ class RoofInfo:
     eave_lines   : a mesh roof's :class:`snowslide.roof.eaves.Eaves`; then
                    ``eaves`` is empty and distances are from these
                    (``eave_height``, ``pitch_deg``: of the main eave)
+    walls        : (W, 2, 2) the foot of each wall in plan [m]
+                   (RoofGeometry.wall_lines), for the plot
+    setbacks     : per eave (of ``eaves``, or of ``eave_lines``), the
+                   distance in plan from the eave in to the wall under it
+                   [m], NaN where none stands (roof.eaves.wall_setbacks)
     """
 
     eaves: tuple[tuple[float, float], ...]
@@ -68,6 +77,8 @@ class RoofInfo:
     outlines: tuple[np.ndarray, ...] = ()
     geometry: Any = None
     eave_lines: Any = None
+    setbacks: tuple[float, ...] = ()
+    walls: Any = None
 
     @classmethod
     def from_run(cls, run_dir: str | Path) -> RoofInfo:
@@ -80,7 +91,7 @@ class RoofInfo:
             return cls(**mesh_roof_fields(run_dir, roof))
         eaves = [
             (float(roof.origin[f, 1]), 1.0 if roof.up[f, 1] < 0.0 else -1.0)
-            for f in range(roof.n_faces)
+            for f in roof.roof_faces
         ]
         with open(Path(run_dir) / "scenario.toml", "rb") as fh:
             mu_kinetic = float(tomllib.load(fh)["roof"]["mu_kinetic"])
@@ -92,6 +103,8 @@ class RoofInfo:
             pitch_deg=math.degrees(math.asin(float(roof.up[0, 2]))),
             mu_kinetic=mu_kinetic,
             outlines=tuple(roof.outlines()),
+            setbacks=tuple(wall_setbacks(roof, eave_lines(roof)).tolist()),
+            walls=roof.wall_lines(),
         )
 
     @property
@@ -104,6 +117,22 @@ class RoofInfo:
         if not self.is_mesh:
             return self.throw(y)
         return self.eave_lines.throw(np.column_stack([x, y]))[0]
+
+    def throw_from_wall_xy(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Distance of plan points beyond the wall under the eave their throw
+        is measured from [m] (:meth:`throw_xy` plus that eave's setback);
+        NaN where that eave has no wall under it."""
+        if not self.setbacks:
+            return np.full(np.shape(y), np.nan)
+        back = np.asarray(self.setbacks, dtype=float)
+        if self.is_mesh:
+            throw, k = self.eave_lines.throw(np.column_stack([x, y]))
+            return throw + back[k]
+        y = np.asarray(y, dtype=float)
+        setback = np.full(y.shape, back[0])
+        for (_, direction), b in zip(self.eaves[1:], back[1:], strict=True):
+            setback = np.where((y - self.ridge_y) * direction > 0.0, b, setback)
+        return self.throw(y) + setback
 
     def throw(self, y: np.ndarray) -> np.ndarray:
         """Distance beyond the eave on the point's side of the ridge [m]."""
@@ -233,10 +262,12 @@ def hazard_figures(frames: Any, roof: RoofInfo) -> tuple[dict[str, Any], dict]:
     """
     events, tracker = landings(frames)
     events["throw"] = roof.throw_xy(events["x_land"], events["y_land"])
+    n = len(events["t"])
+    wall = roof.throw_from_wall_xy(events["x_land"], events["y_land"])
+    has_wall = n > 0 and bool(np.isfinite(wall).all())  # every eave has its wall
     dep = deposit(tracker, events, roof)
     first = tracker.first
     total = float(first["mass"].sum())
-    n = len(events["t"])
     throw, mass = events["throw"], events["mass"]
     blocks = events["particles"] >= BLOCK_MIN
     # the landed snow's own extent along the eave where it lay (its pack width)
@@ -261,6 +292,16 @@ def hazard_figures(frames: Any, roof: RoofInfo) -> tuple[dict[str, Any], dict]:
         "throw_p95_m": weighted_quantile(throw, mass, THROW_QUANTILE) if n else nan,
         "throw_p50_m": weighted_quantile(throw, mass, 0.5) if n else nan,
         "throw_min_m": float(throw.min()) if n else nan,
+        # from the wall under the eave (null: no wall there, or nothing landed)
+        "throw_from_wall_max_m": float(wall.max()) if has_wall else nan,
+        "throw_from_wall_p95_m": weighted_quantile(wall, mass, THROW_QUANTILE)
+        if has_wall
+        else nan,
+        "throw_from_wall_p50_m": weighted_quantile(wall, mass, 0.5)
+        if has_wall
+        else nan,
+        "throw_from_wall_min_m": float(wall.min()) if has_wall else nan,
+        "wall_setback_m": _main_setback(roof),
         "deposit_width_m": dep["far"] - dep["near"] if "far" in dep else nan,
         "deposit_near_m": dep.get("near"),
         "deposit_far_m": dep.get("far"),
@@ -293,6 +334,15 @@ def hazard_figures(frames: Any, roof: RoofInfo) -> tuple[dict[str, Any], dict]:
     }
     fig.update(_series(tracker, events, dep))
     return fig, {"events": events, "deposit": dep}
+
+
+def _main_setback(roof: RoofInfo) -> float | None:
+    """The main eave's distance in to its wall [m], None without one."""
+    if not roof.setbacks:
+        return None
+    k = roof.eave_lines.main() if roof.is_mesh else 0
+    value = float(roof.setbacks[k])
+    return value if math.isfinite(value) else None
 
 
 def _landed(tracker: LandingPass, events) -> np.ndarray:

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from snowslide.roof.eaves import Eaves, eaves, pitch_deg
+from snowslide.roof.eaves import Eaves, eaves, pitch_deg, wall_setbacks
 from snowslide.roof.faces import RoofGeometry
 
 
@@ -68,6 +68,8 @@ def mesh_roof_fields(run_dir: str | Path, roof: RoofGeometry) -> dict:
         "outlines": tuple(roof.outlines()),
         "geometry": roof,
         "eave_lines": lines,
+        "setbacks": tuple(wall_setbacks(roof, lines).tolist()),
+        "walls": roof.wall_lines(),
     }
 
 

@@ -93,6 +93,15 @@ GLIDE_VISCOSITY: dict[str, float] = {
     name: tau / GLIDE_RATE for name, tau in WET_STRENGTH.items()
 }
 
+# A built-in house's walls (brick, render, siding) against the snow that
+# meets them (scene.build): they hold no snow, so the snow slides down them
+# and does not stick: Coulomb friction of a rough solid, no adhesion, no
+# freeze bond (a wall is vertical and warm from inside). mu 0.5 is an
+# estimate; where the snow lands beside the wall hardly depends on it.
+WALL: dict[str, float] = {"mu_s": 0.5, "mu_k": 0.5, "mu_wet": 0.5, "freeze": 0.0,
+                          "glide": 0.0, "wet_strength": 0.0,
+                          "adhesion": 0.0}  # fmt: skip
+
 _SOURCES = {
     "painted_steel": "NIED: new painted steel, mu = 0.08",
     "pvc": "NRC: PVC membrane, 6 deg",

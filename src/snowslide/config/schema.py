@@ -203,6 +203,9 @@ class Scenario(_Section):
         mu_k = updates.get("mu_kinetic", roof.mu_kinetic)
         if roof.mu_wet == "auto":  # meltwater never makes the roof grip more
             updates["mu_wet"] = round(min(WET_FRICTION[roof.material], mu_k), 6)
+        if roof.cold_eave == "overhang":  # the slope over the overhang
+            pitch = math.radians(roof.pitch_deg)
+            updates["cold_eave"] = round(roof.overhang / math.cos(pitch), 6)
         for key, table in (
             ("freeze_strength", FREEZE_STRENGTH),
             ("glide_viscosity", GLIDE_VISCOSITY),

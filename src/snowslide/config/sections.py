@@ -79,8 +79,14 @@ class Roof(_Section):
     wet_strength: float | Literal["auto"] = "auto"  # [Pa] wet base's hold
     # [m] of slope up from each eave with no heat from inside (the unheated
     # overhang beyond the wall, simulate.thermal): a number, or per surface
-    # {name = m} (built-in roofs' faces are face0, face1). 0: heated to the eave
-    cold_eave: float | dict[str, float] = 0.0
+    # {name = m} (built-in roofs' faces are face0, face1), or "overhang" (a
+    # built-in roof: the slope over roof.overhang). 0: heated to the eave
+    cold_eave: float | dict[str, float] | Literal["overhang"] = 0.0
+    # a built-in roof's house (roof.faces.house_walls): walls the snow meets,
+    # on the ground, ``overhang`` [m] in plan in from every edge of the roof;
+    # 0.5 m is an ordinary eave (it shelters the wall and its windows)
+    walls: bool = True
+    overhang: float = Field(0.5, ge=0.0, le=10.0)
     stiffness: FiniteFloat = Field(2.0e4, gt=0.0)  # [N/m] penalty normal spring
     damping_ratio: float = Field(0.7, ge=0.0, le=2.0)
     tangential_ratio: float = Field(
@@ -126,10 +132,16 @@ class Roof(_Section):
                 "roof.mesh = '': roof.shape = 'mesh' needs a mesh file "
                 "(OBJ, STL or PLY, relative to the scenario file)"
             )
+        if self.cold_eave == "overhang" and not (self.walls and self.shape != "mesh"):
+            raise ValueError(
+                "roof.cold_eave = 'overhang': a built-in roof's house with walls "
+                f"(roof.shape = {self.shape!r}, roof.walls = {self.walls!r}); "
+                "else give metres of slope"
+            )
         strips = (
             self.cold_eave.values()
             if isinstance(self.cold_eave, dict)
-            else [self.cold_eave]
+            else [0.0 if self.cold_eave == "overhang" else self.cold_eave]
         )
         if not all(math.isfinite(c) and 0.0 <= c <= 1000.0 for c in strips):
             raise ValueError(

@@ -84,6 +84,7 @@ def _from_scenario(toml: Path) -> RoofGeometry:
             float(roof["length"]),
             float(roof["width"]),
             float(roof["eave_height"]),
+            overhang=float(roof["overhang"]) if roof.get("walls", False) else None,
         )
     except FileNotFoundError:
         raise RunFolderError(

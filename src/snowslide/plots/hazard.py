@@ -44,12 +44,21 @@ def hazard_plot(path: str | Path, fig_data: dict[str, Any], detail: dict, roof) 
     return Path(path)
 
 
+def draw_walls(ax, walls) -> None:
+    """The foot of each wall in plan ((W, 2, 2) [m]) as a thick line: the
+    house's outline on the ground, where the snow meets it."""
+    for k, foot in enumerate(np.asarray(walls if walls is not None else ())):
+        ax.plot(*foot.T, color="tab:brown", lw=3, solid_capstyle="butt", zorder=3,
+                label="wall" if k == 0 else None)  # fmt: skip
+
+
 def _plan(ax, fig, events, dep, roof, data) -> None:
     for k, outline in enumerate(roof.outlines):
         ax.fill(
             *outline.T, color="0.82", zorder=0, label="roof (plan)" if k == 0 else None
         )
         ax.plot(*outline.T, color="0.35", lw=1, zorder=1)
+    draw_walls(ax, roof.walls)
     eave_lines = getattr(roof, "eave_lines", None)
     edges = (
         [outline[:2] for outline in roof.outlines]

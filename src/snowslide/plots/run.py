@@ -12,6 +12,7 @@ import numpy as np
 from snowslide.analysis import landing
 from snowslide.io.frames import load_summary, write_atomic
 from snowslide.io.geometry import load_geometry
+from snowslide.plots.hazard import draw_walls
 
 TIMELINE_PNG = "timeline.png"
 LANDING_PNG = "landing_map.png"
@@ -125,6 +126,7 @@ def landing_map(
         ax.fill(*outline.T, color="0.85", zorder=0, label="roof" if k == 0 else None)
         ax.plot(*outline.T, color="0.4", lw=1 if not geometry.is_mesh else 0.5,
                 zorder=1)  # fmt: skip
+    draw_walls(ax, geometry.wall_lines())
     # the first face's eave edge, y = 0; a mesh: all its eave lines
     eaves = geometry.eave_segments[:, :, :2] if geometry.is_mesh else [outlines[0][:2]]
     for k, eave in enumerate(eaves):

@@ -81,12 +81,15 @@ def _face_matrix(roof: RoofGeometry, f: int) -> str:
 
 
 def house_text(roof: RoofGeometry) -> str:
-    """Roof faces as thin boxes under each face, fascia, and the walls below;
-    a mesh roof: the mesh itself, the whole house (render.house)."""
+    """Roof faces as thin boxes under each face, fascia, and the house body
+    below: the box its walls enclose (RoofGeometry.wall_faces, the faces the
+    snow meets), clipped by the roof's planes, so the drawing is the solid
+    the snow cannot enter; a run without walls: a body inset under the roof.
+    A mesh roof: the mesh itself, the whole house."""
     if roof.is_mesh:
         return mesh_house_text(roof)
     out = []
-    for f in range(roof.n_faces):
+    for f in roof.roof_faces:
         w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS
         out.append(
             f"box {{ <0, 0, {-t:.6g}>, <{w:.6g}, {length:.6g}, -0.001> "
@@ -94,16 +97,11 @@ def house_text(roof: RoofGeometry) -> str:
             f"box {{ <-0.005, -0.004, {-2.5 * t:.6g}>, <{w + 0.005:.6g}, 0.02, "
             f"{-t:.6g}> texture {{ Fascia }} {_face_matrix(roof, f)} }}\n"
         )
-    lo, hi = house_box(roof)
-    eave = min(0.3, WALL_INSET * float(roof.length[0]))  # [m] eave overhang
-    lo_w = lo + np.array([0.5 * eave, eave, 0.0])
-    hi_w = hi - np.array([0.5 * eave, eave, 0.0])
-    if roof.n_faces == 1:  # a shed's back wall stands under the ridge
-        lo_w[1] = lo[1] + 0.02
+    lo_w, hi_w = body_box(roof)
     clips = "".join(
         f"  plane {{ {pov_vector(roof.normal[f])}, "
         f"{float(roof.normal[f] @ roof.origin[f]) - ROOF_THICKNESS:.6g} }}\n"
-        for f in range(roof.n_faces)
+        for f in roof.roof_faces
     )
     out.append(
         "intersection {\n"
@@ -111,3 +109,20 @@ def house_text(roof: RoofGeometry) -> str:
         "  texture { Wall }\n}\n"
     )
     return "".join(out)
+
+
+def body_box(roof: RoofGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) of the house body's box [m], ground to ridge."""
+    lo, hi = house_box(roof)
+    walls = roof.wall_faces
+    if len(walls):
+        pts = np.concatenate([roof.corners(int(f)) for f in walls])
+        lo_w, hi_w = pts.min(axis=0), pts.max(axis=0)
+        lo_w[2], hi_w[2] = 0.0, hi[2]  # from the ground (the footing is under it)
+        return lo_w, hi_w
+    eave = min(0.3, WALL_INSET * float(roof.length[0]))  # [m] eave overhang
+    lo_w = lo + np.array([0.5 * eave, eave, 0.0])
+    hi_w = hi - np.array([0.5 * eave, eave, 0.0])
+    if len(roof.roof_faces) == 1:  # a shed's back wall stands under the ridge
+        lo_w[1] = lo[1] + 0.02
+    return lo_w, hi_w

@@ -12,7 +12,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from snowslide.io.frames import write_atomic
-from snowslide.render.camera import Camera, house_box
+from snowslide.render.camera import Camera
+from snowslide.render.house import body_box
 from snowslide.roof.faces import RoofGeometry
 from snowslide.surface import Mesh
 
@@ -28,7 +29,7 @@ PIECE = 0.6  # [m] longest edge of a mesh house's pieces in the preview
 def _roof_z(roof: RoofGeometry, x: float, y: float) -> float:
     """Height [m] of the lowest roof plane above the point (x, y)."""
     z = np.inf
-    for f in range(roof.n_faces):
+    for f in roof.roof_faces:
         n, o = roof.normal[f], roof.origin[f]
         z = min(z, o[2] - (n[0] * (x - o[0]) + n[1] * (y - o[1])) / n[2])
     return float(z)
@@ -47,13 +48,11 @@ def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
         tri, looks = _pieces(roof.tri, triangle_looks(roof))
         quads = np.concatenate([tri, tri[:, 2:]], axis=1)
         return [(q, RGB[look]) for q, look in zip(quads, looks, strict=True)]
-    lo, hi = house_box(roof)
-    eave = min(0.3, 0.18 * float(roof.length[0]))
-    x0, x1 = lo[0] + 0.5 * eave, hi[0] - 0.5 * eave
-    y0, y1 = lo[1] + (eave if roof.n_faces > 1 else 0.02), hi[1] - eave
+    lo, hi = body_box(roof)  # the walls the snow meets, as POV-Ray draws them
+    x0, x1, y0, y1 = lo[0], hi[0], lo[1], hi[1]
     ys = [y0, y1]
     ridge_y = float(roof.origin[0, 1] + roof.length[0] * roof.up[0, 1])
-    if roof.n_faces > 1 and y0 < ridge_y < y1:
+    if roof.is_gable and y0 < ridge_y < y1:
         ys = [y0, ridge_y, y1]
     polys: list[tuple[NDArray, tuple]] = []
     for x in (x0, x1):  # side walls, in strips between the sample points
@@ -65,7 +64,7 @@ def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
         z = _roof_z(roof, 0.0, y)
         quad = [(x0, y, 0), (x1, y, 0), (x1, y, z), (x0, y, z)]
         polys.append((np.array(quad, dtype=np.float64), WALL))
-    for f in range(roof.n_faces):
+    for f in roof.roof_faces:
         o, a, b = roof.origin[f], roof.across[f], roof.up[f]
         w, length = roof.width[f], roof.length[f]
         quad = np.array([o, o + w * a, o + w * a + length * b, o + length * b])

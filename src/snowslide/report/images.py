@@ -58,6 +58,7 @@ def keep_out_map(ctx: dict[str, Any]) -> bytes:
     the p50/p95/max throw and the point-mass reach as lines beside it."""
     from matplotlib.figure import Figure
 
+    from snowslide.plots.hazard import draw_walls
     from snowslide.roof.eaves import eaves as eave_lines
 
     run, lands = ctx["run_data"], ctx["lands"]
@@ -67,6 +68,7 @@ def keep_out_map(ctx: dict[str, Any]) -> bytes:
     ax = fig.subplots()
     for k, outline in enumerate(roof.outlines()):
         ax.fill(*outline.T, color="0.85", lw=0, label="roof (plan)" if k == 0 else None)
+    draw_walls(ax, roof.wall_lines())
     for k in range(len(lines)):
         ax.plot(
             *np.stack([lines.a[k], lines.b[k]]).T,

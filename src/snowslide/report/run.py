@@ -117,7 +117,7 @@ def face_loads(roof, frame: dict[str, np.ndarray]) -> list[dict[str, Any]]:
             plan = float(roof.width[f] * roof.length[f]) * math.cos(
                 math.radians(face_pitch(roof, f))
             )
-            name = ("south", "north")[f] if roof.n_faces == 2 else "roof"
+            name = ("south", "north")[f] if roof.is_gable else "roof"
         mass = float(m[over].sum())
         if mass <= 0.0 and roof.is_mesh:
             continue  # a mesh's faces that hold no snow are left out

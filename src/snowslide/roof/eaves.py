@@ -20,6 +20,12 @@ from numpy.typing import NDArray
 from snowslide.roof.faces import RoofGeometry
 
 TIE = 1e-6  # eaves within this fraction of the longest count as equally long
+# a wall under an eave (wall_setbacks): its normal's level part at least this
+# (within 25 deg of level), facing within 25 deg of the eave's outward normal,
+# and no more than FLUSH [m] out past the eave line
+UPRIGHT = math.cos(math.radians(25.0))
+FACING = math.cos(math.radians(25.0))
+FLUSH = 0.01
 
 
 @dataclass(frozen=True)
@@ -106,6 +112,44 @@ def eaves(roof: RoofGeometry) -> Eaves:
     n *= np.where(np.einsum("ek,ek->e", n, down) < 0.0, -1.0, 1.0)[:, None]
     along = np.stack([n[:, 1], -n[:, 0]], axis=1)
     return Eaves(a, b, seg[:, :, 2].mean(axis=1), face, n, along)
+
+
+def wall_setbacks(roof: RoofGeometry, lines: Eaves) -> NDArray[np.float64]:
+    """(E,) horizontal distance [m] from each eave in to the wall under it,
+    NaN where none stands there: the nearest of the faces that hold no snow,
+    stand upright (normal within :data:`UPRIGHT` of level) and face the way
+    the eave does, that reach below the eave, lie behind it or flush and
+    overlap it along its length."""
+    out = np.full(len(lines), np.nan)
+    for w in roof.wall_faces:
+        n = roof.normal[w]
+        level = math.hypot(n[0], n[1])
+        if level < UPRIGHT:
+            continue
+        nxy = n[:2] / level
+        pts = _face_points(roof, int(w))
+        for e in range(len(lines)):
+            if nxy @ lines.outward[e] < FACING or pts[:, 2].min() >= lines.height[e]:
+                continue
+            mid = 0.5 * (lines.a[e] + lines.b[e])
+            back = float((mid - pts[0, :2]) @ nxy)  # the eave's distance out
+            if back < -FLUSH:
+                continue
+            s = (pts[:, :2] - mid) @ lines.along[e]  # overlap along the eave
+            half = 0.5 * float(lines.length[e])
+            if s.max() <= -half or s.min() >= half:
+                continue
+            if not back >= out[e]:  # NaN: none yet
+                out[e] = max(back, 0.0)
+    return out
+
+
+def _face_points(roof: RoofGeometry, face: int) -> NDArray[np.float64]:
+    """(M, 3) corners of a face: a built-in face's four, a mesh face's
+    triangles' corners."""
+    if roof.is_mesh:
+        return roof.tri[roof.tri_face == face].reshape(-1, 3)
+    return roof.corners(face)
 
 
 def _owners(roof: RoofGeometry, seg: NDArray[np.float64]) -> NDArray[np.int64]:

@@ -22,6 +22,16 @@ from numpy.typing import NDArray
 # point-triangle pairs per pass of RoofGeometry.over_triangles (~100 MB of
 # work arrays at most)
 PAIRS = 1 << 20
+# [m] a built-in house's walls stop this far under the roof's plane (the roof
+# deck on them): far enough that no particle on the roof reaches a wall's top
+# edge, where it would tie with the roof for its contact
+WALL_GAP = 0.04
+# [m] a wall's corners this close to its lowest are its foot (wall_lines)
+WALL_FOOT = 0.05
+# [m] a built-in house's walls reach this far under the ground (their
+# footing): snow pressed into a soft ground at a wall's foot meets the wall's
+# face, not its bottom edge, which would push it down through the ground
+WALL_FOOTING = 0.5
 
 
 @dataclass(slots=True, frozen=True)
@@ -69,17 +79,18 @@ class RoofGeometry:
     def __post_init__(self) -> None:
         nf = self.n_faces
         defaults = {
-            "face_is_roof": np.ones(nf, dtype=np.bool_),
-            "face_group": np.arange(nf, dtype=np.int64),
-            "groups": np.array([f"face{f}" for f in range(nf)], dtype=np.str_),
-            "group_material": np.array(["roof"] * nf, dtype=np.str_),
-            "eave_segments": np.stack(
+            "face_is_roof": lambda: np.ones(nf, dtype=np.bool_),
+            "face_group": lambda: np.arange(nf, dtype=np.int64),
+            "groups": lambda: np.array([f"face{f}" for f in range(nf)], dtype=np.str_),
+            "group_material": lambda: np.array(["roof"] * nf, dtype=np.str_),
+            # a built-in roof's eaves: the lower edges of its roof faces
+            "eave_segments": lambda: np.stack(
                 [self.origin, self.origin + self.width[:, None] * self.across], axis=1
-            ),
+            )[self.face_is_roof],
         }
         for name, value in defaults.items():
             if getattr(self, name) is None:
-                object.__setattr__(self, name, value)
+                object.__setattr__(self, name, value())
 
     @property
     def n_faces(self) -> int:
@@ -94,6 +105,16 @@ class RoofGeometry:
     def roof_faces(self) -> NDArray[np.int64]:
         """Indices of the faces that hold snow."""
         return np.flatnonzero(self.face_is_roof)
+
+    @property
+    def wall_faces(self) -> NDArray[np.int64]:
+        """Indices of the faces that hold no snow (a house's walls)."""
+        return np.flatnonzero(~self.face_is_roof)
+
+    @property
+    def is_gable(self) -> bool:
+        """A built-in roof of two faces meeting at a ridge."""
+        return not self.is_mesh and len(self.roof_faces) == 2
 
     def touches_roof(self, face: NDArray[np.integer]) -> NDArray[np.bool_]:
         """(N,) bool of contact faces (State.roof_face, -1: none): on a face
@@ -154,8 +175,25 @@ class RoofGeometry:
             return [np.vstack([t, t[:1]])[:, :2] for t in tri]
         return [
             np.vstack([self.corners(f), self.corners(f)[:1]])[:, :2]
-            for f in range(self.n_faces)
+            for f in self.roof_faces
         ]
+
+    def wall_lines(self) -> NDArray[np.float64]:
+        """(W, 2, 2) the foot of each upright wall in plan [m] (x, y): the
+        extent along the wall of its corners near its lowest (a mesh wall:
+        of its triangles' corners); the house's outline on the ground."""
+        out = []
+        for f in self.wall_faces:
+            n = self.normal[f]
+            if math.hypot(n[0], n[1]) < 0.9:  # not upright (within 25 deg)
+                continue
+            pts = (self.tri[self.tri_face == f].reshape(-1, 3) if self.is_mesh
+                   else self.corners(int(f)))  # fmt: skip
+            low = pts[pts[:, 2] <= pts[:, 2].min() + WALL_FOOT, :2]
+            along = np.array([-n[1], n[0]]) / math.hypot(n[0], n[1])
+            s = low @ along
+            out.append(low[[int(np.argmin(s)), int(np.argmax(s))]])
+        return np.array(out, dtype=np.float64).reshape(-1, 2, 2)
 
     def below_ridge(self, x: NDArray[np.float64], f: int) -> NDArray[np.bool_]:
         """(N,) True where a centre lies on face ``f``'s side of the vertical
@@ -175,10 +213,10 @@ class RoofGeometry:
         if self.is_mesh:
             return self._covers_mesh(np.asarray(x, dtype=np.float64))
         inside = np.zeros(len(x), dtype=np.bool_)
-        for f in range(self.n_faces):
+        for f in self.roof_faces:
             loc = self.local(f, x)
             below_top = loc[:, 1] <= self.length[f]
-            if self.n_faces > 1:  # a gable: the wedge over the ridge is roof too
+            if self.is_gable:  # the wedge over the ridge is roof too
                 below_top |= self.below_ridge(x, f)
             inside |= (
                 (loc[:, 0] >= 0.0)
@@ -187,6 +225,23 @@ class RoofGeometry:
                 & below_top
                 & (loc[:, 2] > 0.0)
             )
+        return inside
+
+    def inside_house(self, x: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """(N,) True where a centre lies inside a built-in house's solid: above
+        the ground, behind every wall (inside its outward normal) and under
+        every roof face's plane. All False where the roof has no walls."""
+        if self.is_mesh:
+            raise ValueError("inside_house: a mesh roof's house is its own mesh")
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
+        walls = self.wall_faces
+        if len(walls) == 0:
+            return np.zeros(len(x), dtype=np.bool_)
+        inside = x[:, 2] > 0.0
+        for f in walls:
+            inside &= (x - self.origin[f]) @ self.normal[f] < 0.0
+        for f in self.roof_faces:
+            inside &= (x - self.origin[f]) @ self.normal[f] < 0.0
         return inside
 
     def _covers_mesh(self, x: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -250,9 +305,15 @@ class RoofGeometry:
 
 
 def planar_roof(
-    shape: str, pitch_deg: float, length: float, width: float, eave_height: float
+    shape: str,
+    pitch_deg: float,
+    length: float,
+    width: float,
+    eave_height: float,
+    overhang: float | None = None,
 ) -> RoofGeometry:
-    """The faces of a ``"shed"`` (one face) or ``"gable"`` (two) roof."""
+    """The faces of a ``"shed"`` (one face) or ``"gable"`` (two) roof, and with
+    ``overhang`` [m] the walls of the house under it (:func:`house_walls`)."""
     th = math.radians(pitch_deg)
     c, s = math.cos(th), math.sin(th)
     length, width, h = float(length), float(width), float(eave_height)
@@ -264,11 +325,60 @@ def planar_roof(
         ups.append((0.0, c, s))
         normals.append((0.0, -s, c))
     nf = len(origins)
+    faces = {
+        "origin": np.array(origins, dtype=np.float64),
+        "up": np.array(ups, dtype=np.float64),
+        "across": np.tile(np.array([1.0, 0.0, 0.0]), (nf, 1)),
+        "normal": np.array(normals, dtype=np.float64),
+        "length": np.full(nf, length),
+        "width": np.full(nf, width),
+    }
+    if overhang is None:
+        return RoofGeometry(**faces)
+    walls = house_walls(shape, th, length, width, h, float(overhang))
+    nw = len(walls["origin"])
+    groups = [f"face{f}" for f in range(nf)] + [f"wall{w}" for w in range(nw)]
     return RoofGeometry(
-        origin=np.array(origins, dtype=np.float64),
-        up=np.array(ups, dtype=np.float64),
-        across=np.tile(np.array([1.0, 0.0, 0.0]), (nf, 1)),
-        normal=np.array(normals, dtype=np.float64),
-        length=np.full(nf, length),
-        width=np.full(nf, width),
+        **{k: np.concatenate([v, walls[k]]) for k, v in faces.items()},
+        face_is_roof=np.array([True] * nf + [False] * nw),
+        groups=np.array(groups, dtype=np.str_),
+        group_material=np.array(["roof"] * nf + ["wall"] * nw, dtype=np.str_),
     )
+
+
+def house_walls(
+    shape: str, th: float, length: float, width: float, h: float, overhang: float
+) -> dict[str, NDArray[np.float64]]:
+    """The walls of a built-in roof's house as faces (arrays as
+    :class:`RoofGeometry`'s), ``overhang`` [m] in plan in from every edge of
+    the roof: under each eave (a shed's high side too) and at the two ends.
+    Each rises from :data:`WALL_FOOTING` under the ground and stops
+    :data:`WALL_GAP` under the roof's plane; the end walls rise to the eave
+    walls' height (above that, the gable's triangle lies under the roof, out
+    of the snow's way).
+
+    Raises ValueError when the overhang leaves no house under the roof."""
+    c, t = math.cos(th), math.tan(th)
+    run = length * c  # [m] eave to ridge in plan
+    back = -2.0 * run if shape == "gable" else -run  # the far edge's y
+    y0, y1 = back + overhang, -overhang  # the house's depth in plan
+    x0, x1 = -width / 2 + overhang, width / 2 - overhang
+    if not (y1 - y0 > 0.0 and x1 - x0 > 0.0):
+        raise ValueError(
+            f"roof.overhang = {overhang!r} m leaves no house under a roof "
+            f"{width:g} m wide and {-back:g} m deep in plan: allowed 0 <= "
+            f"overhang < {min(width, -back) / 2:g} m, or roof.walls = false"
+        )
+    front = h + overhang * t - WALL_GAP  # under the eave: the roof's height there
+    rear = front if shape == "gable" else h + (run - overhang) * t - WALL_GAP
+    x, y, z = np.eye(3)
+    foot = -WALL_FOOTING
+    rows = [  # origin, up, across, normal, length (height), width
+        ((x0, y1, foot), z, x, y, front - foot, x1 - x0),  # under the main eave
+        ((x0, y0, foot), z, x, -y, rear - foot, x1 - x0),  # under the far edge
+        ((x0, y0, foot), z, y, -x, front - foot, y1 - y0),  # the two ends
+        ((x1, y0, foot), z, y, x, front - foot, y1 - y0),
+    ]
+    keys = ("origin", "up", "across", "normal", "length", "width")
+    return {k: np.array([r[i] for r in rows], dtype=np.float64)
+            for i, k in enumerate(keys)}  # fmt: skip

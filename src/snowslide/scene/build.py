@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from snowslide.config import Scenario
+from snowslide.config.materials import WALL
 from snowslide.model import BondParameters, BondTopology, Model, RoofSurfaces
 from snowslide.physics.contact import ContactLaw, restitution_damping_ratio
 from snowslide.physics.ground import GroundLaw
@@ -109,21 +110,27 @@ def build_model(
         ),
         skin=c.skin * float(radius.max()),
         roof=roof,
-        surfaces=surfaces
-        if surfaces is not None
-        else RoofSurfaces.uniform(
-            roof.n_faces,
-            float(r.mu_static),
-            float(r.mu_kinetic),
-            float(r.mu_wet),
-            float(r.freeze_strength),
-            float(r.glide_viscosity),
-            float(r.wet_strength),
-        ),
+        surfaces=surfaces if surfaces is not None else _planar_surfaces(r, roof),
         triangle_grid=triangle_grid,
         triangle_cell=triangle_cell,
         guards=guards,
     )
+
+
+def _planar_surfaces(r, roof: RoofGeometry) -> RoofSurfaces:
+    """A built-in roof's faces take ``[roof]``'s material; its house's walls
+    take :data:`~snowslide.config.materials.WALL`'s."""
+    faces = RoofSurfaces.uniform(
+        roof.n_faces, float(r.mu_static), float(r.mu_kinetic), float(r.mu_wet),
+        float(r.freeze_strength), float(r.glide_viscosity), float(r.wet_strength),
+    )  # fmt: skip
+    walls = roof.wall_faces
+    if len(walls) == 0:
+        return faces
+    arrays = faces.arrays()
+    for key, value in WALL.items():
+        arrays[key][walls] = value
+    return RoofSurfaces(**arrays)
 
 
 def _lay_pack(pack, roof: RoofGeometry, rng: np.random.Generator):
@@ -134,7 +141,7 @@ def _lay_pack(pack, roof: RoofGeometry, rng: np.random.Generator):
     (RoofGeometry.below_ridge), and of two particles crushed together
     where the packs meet one goes; the bonds of Eq. (4) then join the packs
     across the ridge, so one face's snow can hang from the other's."""
-    faces = range(roof.n_faces if pack.faces == "all" else 1)
+    faces = roof.roof_faces if pack.faces == "all" else [0]
     parts = []
     for f in faces:
         local = lattice_local(pack, rng)

@@ -87,6 +87,11 @@ def run_key(scenario: Scenario) -> str:
         section, key = dotted.split(".")
         if data[section].get(key) == value:
             del data[section][key]
+    # a house under a built-in roof (issue 34) changes where the snow lands;
+    # a roof without one, or a mesh (its own walls), runs as before it came
+    if data["roof"].get("walls") is False or data["roof"].get("shape") == "mesh":
+        data["roof"].pop("walls", None)
+        data["roof"].pop("overhang", None)
     import tomli_w
 
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()[:16]
