@@ -9,6 +9,9 @@ with support ``R_i = KERNEL_SUPPORT * r_i``. The iso level ``ISO = K(1 /
 KERNEL_SUPPORT)`` makes a lone particle's surface exactly its sphere of radius
 ``r_i``; neighbours closer than ``2 R`` blend into one smooth body (the valleys
 between touching particles fill in), so a pack reads as snow, not as balls.
+A block's surface is then moved along its normals to hold the volume of its
+snow (``sum mass / density``; about a third of a radius in on an hcp pack),
+the level of the field that keeps the pack's volume (:func:`keep_volume`).
 
 Each fragment (bond-graph component, the ``fragment`` array of a frame) is
 meshed on its own grid, so the cracks between split blocks stay visible and
@@ -38,6 +41,8 @@ MAX_TILE_SAMPLES = 96**3  # samples per marching-cubes grid (about 7 MB of float
 _STENCIL_BUDGET = 2_000_000  # kernel evaluations held at once while sampling
 _TAUBIN = (0.5, -0.53)  # Taubin's lambda, mu: smooths without shrinking
 MIN_BLOCK = 10  # fragments smaller than this are debris (as analysis.block_figures)
+MAX_SHRINK = 0.5  # most a block's surface moves to keep its volume / radius [-]
+KEEP_VOLUME_PASSES, KEEP_VOLUME_TOL = 4, 0.005  # keep_volume: passes, rel. volume [-]
 
 
 @dataclass
@@ -235,6 +240,10 @@ def extract(
     by_fragment  : False blends all particles into one field
     min_block    : fragments with fewer particles are debris: they blend with
                    each other (a heap of broken snow reads as one heap)
+
+    A block (a labelled fragment of ``min_block`` or more particles), when the
+    frame has ``mass`` and ``density``, holds the volume of its snow
+    (``sum mass / density``, :func:`keep_volume`).
     Returns      : one Mesh, the union of every fragment's closed surface
     """
     x = np.asarray(frame["x"], dtype=np.float64).reshape(-1, 3)
@@ -246,10 +255,14 @@ def extract(
         raise ValueError(f"voxel_size = {voxel_size!r}: must be a positive length")
     labels = frame.get("fragment") if by_fragment else None
     groups = mesh_groups(x, radius, labels, min_block)
+    snow = snow_volumes(frame)
     verts, faces, count = [], [], 0
     for members in groups:
         v, f = _mesh_fragment(x[members], radius[members], h, max_tile_samples)
         v = taubin_smooth(v, f, smooth)
+        if snow is not None and labels is not None and len(members) >= min_block:
+            limit = MAX_SHRINK * float(np.median(radius[members]))
+            v = keep_volume(v, f, float(snow[members].sum()), limit)
         verts.append(v)
         faces.append(f + count)
         count += len(v)
@@ -257,6 +270,41 @@ def extract(
         return Mesh.empty()
     v, f = np.concatenate(verts), np.concatenate(faces)
     return Mesh(v, f, vertex_normals(v, f))
+
+
+def snow_volumes(frame: dict[str, Any]) -> NDArray[np.float64] | None:
+    """(N,) snow volume each particle stands for, ``mass / density`` [m^3]
+    (DESIGN §2: the packing volume of its snow), None without both fields."""
+    if "mass" not in frame or "density" not in frame:
+        return None
+    mass = np.asarray(frame["mass"], dtype=np.float64).reshape(-1)
+    density = np.asarray(frame["density"], dtype=np.float64).reshape(-1)
+    if mass.shape != density.shape or not np.all(density > 0.0):
+        return None
+    return mass / density
+
+
+def keep_volume(
+    v: NDArray[np.float64], f: NDArray[np.int64], target: float, limit: float
+) -> NDArray[np.float64]:
+    """The closed mesh moved along its vertex normals until it holds the
+    ``target`` volume [m^3]: the level of the field that keeps the snow's
+    volume. The blended kernels' iso-surface lies about a third of a radius
+    outside an hcp pack's snow (a flat pack meshes 10-20 % too big) and
+    inside a cubic one's (its cell is 8 r^3, the hcp's 5.66 r^3); each pass
+    moves it by the excess volume over the area (later passes correct the
+    curvature's share) until within KEEP_VOLUME_TOL, at most ``limit`` [m]
+    either way in all. Blocks only: a lone particle stays its sphere."""
+    moved = 0.0
+    for _ in range(KEEP_VOLUME_PASSES):
+        mesh = Mesh(v, f, vertex_normals(v, f))
+        area, excess = mesh.area(), mesh.volume() - target
+        if area <= 0.0 or abs(excess) <= KEEP_VOLUME_TOL * target:
+            break
+        step = float(np.clip(excess / area, -limit - moved, limit - moved))
+        v = v - step * mesh.normals
+        moved += step
+    return v
 
 
 def mesh_groups(

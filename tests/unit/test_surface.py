@@ -154,3 +154,57 @@ def test_mesh_run_writes_one_ply_per_strided_frame(tmp_path):
     names = [p.name for p in paths]
     assert names == ["frame_00000.ply", "frame_00002.ply", "frame_00004.ply"]
     assert all(p.parent == tmp_path / "meshes" and p.stat().st_size for p in paths)
+
+
+@pytest.mark.parametrize("lattice", ["hcp", "cubic"])
+@pytest.mark.parametrize("nz", [2, 3, 5])
+def test_flat_pack_is_flat_and_holds_its_snow_volume(lattice, nz):
+    """Issue 34: a flat pack as the scene lays it (jitter included) meshes as
+    the render does (4 Taubin passes): volume within 5 % of its snow's (sum
+    of mass / density, the packing cell of each particle); on the default
+    hcp lattice, normals within 5 degrees of the face's away from its edges
+    (no rows of bumps; the cubic lattice's square rows tilt them up to 7)."""
+    from snowslide.config import Scenario
+    from snowslide.scene.snowpack import lattice_local, particle_volume
+
+    pack = Scenario().with_overrides(
+        {"snowpack.nx": 20, "snowpack.ny": 20, "snowpack.nz": nz,
+         "snowpack.lattice": lattice, "snowpack.radius": 0.075}
+    ).resolved().snowpack  # fmt: skip
+    x = lattice_local(pack, np.random.default_rng(0))
+    n, r = len(x), pack.radius
+    density = np.random.default_rng(1).uniform(250.0, 450.0, n)
+    frame = {"x": x, "radius": np.full(n, r), "fragment": np.zeros(n, np.int32),
+             "density": density, "mass": density * particle_volume(pack)}  # fmt: skip
+    mesh = extract(frame, smooth=4)
+    closed(mesh)
+    snow = float((frame["mass"] / frame["density"]).sum())
+    assert mesh.volume() == pytest.approx(snow, rel=0.05)
+    lo, hi = x.min(axis=0) + 4 * r, x.max(axis=0) - 4 * r
+    v = mesh.vertices
+    top = np.all((v[:, :2] > lo[:2]) & (v[:, :2] < hi[:2]), axis=1) & (
+        v[:, 2] > x[:, 2].max()
+    )
+    assert top.sum() > 100
+    tilt = np.degrees(np.arccos(np.clip(mesh.normals[top, 2], -1.0, 1.0)))
+    assert tilt.max() < (5.0 if lattice == "hcp" else 8.0)
+
+
+def test_without_mass_and_density_a_block_keeps_the_kernels_surface():
+    """Frames without ``mass``/``density`` (no snow volume to hold) mesh the
+    kernels' iso-surface as before; with them a block holds its snow's volume
+    (a cubic cell, 8 r^3: more than the kernels' surface holds)."""
+    frame = pack(6, 5, 3)
+    plain = extract(frame)
+    n = len(frame["x"])
+    cell = (2 * R) ** 3
+    heavy = extract(frame | {"mass": np.full(n, 300.0 * cell),
+                             "density": np.full(n, 300.0)})  # fmt: skip
+    closed(heavy)
+    assert heavy.volume() == pytest.approx(n * cell, rel=0.01)
+    assert heavy.volume() > 1.01 * plain.volume()
+    # a lone particle is debris (fewer than min_block): its sphere, not its cell
+    lone = {"x": np.zeros((1, 3)), "radius": np.array([R]), "fragment": np.zeros(1),
+            "mass": np.array([300.0 * cell]), "density": np.array([300.0])}  # fmt: skip
+    sphere = extract(lone, voxel_size=R / 8)
+    assert sphere.volume() == pytest.approx(4 / 3 * math.pi * R**3, rel=0.02)
