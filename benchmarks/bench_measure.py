@@ -81,6 +81,7 @@ def slab_scenario(nx: int, ny: int, nz: int, lattice: str = "hcp"):
         {
             "roof.length": round(gap + along + 1.0, 6),
             "roof.width": round(across + 1.0, 6),
+            "roof.walls": False,  # the roof alone, as the peer codes' scene
         }
     )
 

@@ -132,6 +132,7 @@ def cantilever(
             "snowpack.moisture_min": w, "snowpack.moisture_max": w,
             "snowpack.eave_gap": 0.0, "roof.length": "auto", "roof.width": "auto",
             "roof.mu_static": mu, "roof.mu_kinetic": mu, "roof.adhesion": 0.0,
+            "roof.walls": False,  # a rig: the roof's edge alone
         }
     )  # fmt: skip
     scene = build_scene(sc)
