@@ -81,6 +81,7 @@ def test_no_snow_on_the_roof_touches_a_wall():
                              roof.normal[f], roof.length[f], roof.width[f]).distance
              for p in x]  # fmt: skip
         assert min(np.array(d) - r) > 0.0
+        assert np.allclose(_distance_to_face(roof, f, x), d)  # the helper below
 
 
 def test_the_walls_take_the_wall_surface():
@@ -157,3 +158,40 @@ def test_the_drawn_house_is_the_solid_its_walls_enclose():
     lo, hi = (np.array([float(v) for v in g.split(",")]) for g in body.groups())
     assert np.allclose(lo, [-WIDTH / 2 + OVER, -2 * RUN + OVER, 0.0], atol=1e-5)
     assert np.allclose(hi[:2], [WIDTH / 2 - OVER, -OVER], atol=1e-5)
+
+
+def test_the_gable_example_is_a_whole_house_under_snow_on_both_faces():
+    """scenarios/gable.toml is the house issue 34 asks for: 8-10 m along the
+    eave, 6-8 m deep, eaves at 3-5 m, a 35-45 degree metal roof, 0.3-0.5 m of
+    snow on both faces, one pack bonded across the ridge, none of it on a
+    wall."""
+    from pathlib import Path
+
+    from snowslide.simulate.slow import fragments
+
+    path = Path(__file__).resolve().parents[2] / "scenarios" / "gable.toml"
+    scene = build_scene(Scenario.from_toml(path))
+    roof, x = scene.model.roof, scene.state.x
+    feet = roof.wall_lines().reshape(-1, 2)
+    along, deep = np.ptp(feet[:, 0]), np.ptp(feet[:, 1])
+    assert 8.0 <= along <= 10.0 and 6.0 <= deep <= 8.0
+    assert 3.0 <= roof.eave_height <= 5.0
+    pitch = math.degrees(math.asin(roof.up[0, 2]))
+    assert 35.0 <= pitch <= 45.0 and roof.is_gable
+    face0 = roof.below_ridge(x, 0)
+    assert 0.4 < face0.mean() < 0.6  # both faces
+    top = (x - roof.origin[0]) @ roof.normal[0] + scene.model.radius
+    assert 0.3 <= float(np.max(top[face0])) <= 0.5  # the pack's depth on face 0
+    b = scene.model.bonds
+    assert fragments(len(x), b.i, b.j, scene.state.intact).max() == 0  # one pack
+    r = scene.model.radius
+    for f in roof.wall_faces:
+        assert np.min(_distance_to_face(roof, f, x) - r) > 0.0
+
+
+def _distance_to_face(roof, f, x):
+    """(N,) distance [m] of centres to face f as a thin finite plate."""
+    loc = roof.local(f, x)
+    a = np.clip(loc[:, 0], 0.0, roof.width[f])
+    s = np.clip(loc[:, 1], 0.0, roof.length[f])
+    return np.linalg.norm(loc - np.column_stack([a, s, np.zeros(len(x))]), axis=1)
