@@ -43,6 +43,11 @@ _TAUBIN = (0.5, -0.53)  # Taubin's lambda, mu: smooths without shrinking
 MIN_BLOCK = 10  # fragments smaller than this are debris (as analysis.block_figures)
 MAX_SHRINK = 0.5  # most a block's surface moves to keep its volume / radius [-]
 KEEP_VOLUME_PASSES, KEEP_VOLUME_TOL = 4, 0.005  # keep_volume: passes, rel. volume [-]
+CHUNK_FACES = 7  # planes of a debris chunk's polytope
+CHUNK_DEPTH = (0.58, 0.92)  # [-] their distances from its centre / its radius
+CHUNK_SEED = 34  # seed of the chunks' shapes, with each particle's index
+CHUNK_BULGE = 1.25  # [-] farthest a chunk reaches out of its sphere / radius
+CHUNK_FLAT = 0.6  # [-] share of its facet's normal in a chunk vertex's normal
 
 
 @dataclass
@@ -230,6 +235,7 @@ def extract(
     by_fragment: bool = True,
     min_block: int = MIN_BLOCK,
     max_tile_samples: int = MAX_TILE_SAMPLES,
+    chunks: bool = False,
 ) -> Mesh:
     """The closed snow surface of one frame.
 
@@ -240,11 +246,13 @@ def extract(
     by_fragment  : False blends all particles into one field
     min_block    : fragments with fewer particles are debris: they blend with
                    each other (a heap of broken snow reads as one heap)
+    chunks       : debris drawn as rough chunks of broken snow, not balls
+                   (:func:`rough_chunks`)
+    Returns      : one Mesh, the union of every fragment's closed surface
 
     A block (a labelled fragment of ``min_block`` or more particles), when the
     frame has ``mass`` and ``density``, holds the volume of its snow
     (``sum mass / density``, :func:`keep_volume`).
-    Returns      : one Mesh, the union of every fragment's closed surface
     """
     x = np.asarray(frame["x"], dtype=np.float64).reshape(-1, 3)
     radius = np.asarray(frame["radius"], dtype=np.float64).reshape(-1)
@@ -255,21 +263,36 @@ def extract(
         raise ValueError(f"voxel_size = {voxel_size!r}: must be a positive length")
     labels = frame.get("fragment") if by_fragment else None
     groups = mesh_groups(x, radius, labels, min_block)
+    big = np.zeros(len(x), dtype=bool)  # a particle of a block, not debris
+    if labels is not None:
+        _, inverse, counts = np.unique(
+            np.asarray(labels).reshape(-1), return_inverse=True, return_counts=True
+        )
+        big = counts[inverse] >= min_block
     snow = snow_volumes(frame)
-    verts, faces, count = [], [], 0
+    verts, faces, normals, count = [], [], [], 0
     for members in groups:
         v, f = _mesh_fragment(x[members], radius[members], h, max_tile_samples)
         v = taubin_smooth(v, f, smooth)
-        if snow is not None and labels is not None and len(members) >= min_block:
+        block = bool(big[members[0]])  # groups are blocks or debris, not both
+        if block and snow is not None:
             limit = MAX_SHRINK * float(np.median(radius[members]))
             v = keep_volume(v, f, float(snow[members].sum()), limit)
+        flat = None
+        if not block and chunks:
+            v, flat = rough_chunks(v, x[members], radius[members], members)
+        n = vertex_normals(v, f)
+        if flat is not None:  # a chunk's facets shade nearly flat: worn edges
+            cut = ~np.isnan(flat[:, 0])
+            n[cut] = CHUNK_FLAT * flat[cut] + (1.0 - CHUNK_FLAT) * n[cut]
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+        normals.append(n)
         verts.append(v)
         faces.append(f + count)
         count += len(v)
     if not count:
         return Mesh.empty()
-    v, f = np.concatenate(verts), np.concatenate(faces)
-    return Mesh(v, f, vertex_normals(v, f))
+    return Mesh(np.concatenate(verts), np.concatenate(faces), np.concatenate(normals))
 
 
 def snow_volumes(frame: dict[str, Any]) -> NDArray[np.float64] | None:
@@ -305,6 +328,51 @@ def keep_volume(
         v = v - step * mesh.normals
         moved += step
     return v
+
+
+def rough_chunks(
+    v: NDArray[np.float64],
+    x: NDArray[np.float64],
+    radius: NDArray[np.float64],
+    ids: NDArray[np.int64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Debris carved into chunks of broken snow: each vertex is pulled toward
+    its nearest particle onto that particle's own convex polytope (CHUNK_FACES
+    planes, normals and distances drawn from the particle's index, so a chunk
+    keeps its shape from frame to frame; the planes ``CHUNK_DEPTH`` of the
+    radius in), wherever it lies outside it; the necks between blended
+    particles stay. Only vertices move: a closed mesh stays closed.
+
+    v      : (V, 3) vertices [m] of the debris' mesh
+    x      : (M, 3) its particles' centres [m]; radius (M,) [m]
+    ids    : (M,) the particles' indices in the frame (the shapes' seeds)
+    Returns: the moved vertices, and (V, 3) the normal of the plane each lies
+             on (flat facets; NaN where it kept its place)
+    """
+    flat = np.full_like(v, np.nan)
+    if len(v) == 0:
+        return v, flat
+    _, near = cKDTree(x).query(v)
+    out = v.copy()
+    for k in np.unique(near):
+        rng = np.random.default_rng([CHUNK_SEED, int(ids[k])])
+        normal = rng.normal(size=(CHUNK_FACES, 3))
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        depth = radius[k] * rng.uniform(*CHUNK_DEPTH, CHUNK_FACES)  # [m]
+        mine = np.flatnonzero(near == k)
+        d = v[mine] - x[k]
+        dist = np.linalg.norm(d, axis=1)
+        unit = d / np.where(dist > 0.0, dist, 1.0)[:, None]
+        cos = unit @ normal.T  # (m, faces)
+        reach = np.where(cos > 1e-9, depth / np.maximum(cos, 1e-9), np.inf)
+        plane, reach = reach.argmin(axis=1), reach.min(axis=1)
+        # onto the polytope: in from the blob, or out to it up to CHUNK_BULGE
+        # of the radius (a lone sphere becomes its polytope; necks only in)
+        to = np.minimum(reach, np.maximum(dist, CHUNK_BULGE * radius[k]))
+        cut = to != dist
+        out[mine[cut]] = x[k] + unit[cut] * to[cut, None]
+        flat[mine[cut]] = normal[plane[cut]]
+    return out, flat
 
 
 def mesh_groups(

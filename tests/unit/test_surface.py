@@ -208,3 +208,35 @@ def test_without_mass_and_density_a_block_keeps_the_kernels_surface():
             "mass": np.array([300.0 * cell]), "density": np.array([300.0])}  # fmt: skip
     sphere = extract(lone, voxel_size=R / 8)
     assert sphere.volume() == pytest.approx(4 / 3 * math.pi * R**3, rel=0.02)
+
+
+def test_debris_is_drawn_as_rough_chunks_that_keep_their_shape():
+    """Issue 34: small fragments as chunks of broken snow, not balls: each
+    particle's own polytope (seeded by its index: the same shape in every
+    frame, another particle another), about the sphere's volume on average,
+    closed; blocks are not carved."""
+    n = 40
+    x = np.array([[10.0 * R * i, 0.0, 0.0] for i in range(n)])  # far apart
+    frame = {"x": x, "radius": np.full(n, R), "fragment": np.arange(n)}
+    balls, chunks = extract(frame), extract(frame, chunks=True)
+    closed(chunks)
+    # CHUNK_DEPTH is set so that the mean chunk holds its sphere's volume
+    assert chunks.volume() == pytest.approx(balls.volume(), rel=0.1)
+    pieces = trimesh.Trimesh(chunks.vertices, chunks.faces, process=False).split(
+        only_watertight=True
+    )
+    assert len(pieces) == n
+    shapes = []
+    for k in (0, 1):
+        piece = pieces[int(np.argmin([abs(p.centroid[0] - x[k, 0]) for p in pieces]))]
+        dist = np.linalg.norm(piece.vertices - x[k], axis=1)
+        assert dist.max() / dist.min() > 1.3  # far from a sphere
+        shapes.append(np.sort(dist))
+    assert not np.allclose(shapes[0], shapes[1])  # each particle its own shape
+    # a later frame, moved by whole voxels (the same samples): the same shapes
+    shift = np.array([27, -87, 147]) * surface.default_voxel_size(frame["radius"])
+    again = extract(frame | {"x": x + shift}, chunks=True)
+    # atol: the field summed at other coordinates rounds differently (~1e-8 m)
+    np.testing.assert_allclose(again.vertices - shift, chunks.vertices, atol=1e-6)
+    block = pack(5, 4, 3)
+    assert np.array_equal(extract(block, chunks=True).vertices, extract(block).vertices)

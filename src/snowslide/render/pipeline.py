@@ -106,7 +106,7 @@ def render_job(job: FrameJob) -> FrameDone:
             field_values = frame_field(frame, scale, job.frame)
         except KeyError as exc:
             raise RenderError(exc.args[0]) from None
-    mesh = extract(frame, voxel_size=job.voxel_size, smooth=job.smooth)
+    mesh = extract(frame, voxel_size=job.voxel_size, smooth=job.smooth, chunks=True)
     write_ply(mesh, job.mesh)
     if job.color != "snow":
         coloured = (scale, vertex_values(mesh.vertices, frame["x"], field_values))
