@@ -14,6 +14,7 @@ from snowslide.analysis.eave_speed import eave_crossings
 from snowslide.config import Scenario
 from snowslide.io import frame_paths, load_frame, load_summary
 from snowslide.simulate import run
+from snowslide.simulate.engine import Engine
 
 pytestmark = pytest.mark.heavy  # minutes: ./dev test --quick skips it
 
@@ -91,3 +92,150 @@ def test_a_released_block_accelerates_as_a_body_on_the_wet_roof(warm_run):
     slope = np.polyfit(t[window], v[window], 1)[0]
     expected = 9.81 * (np.sin(theta) - mu_wet * np.cos(theta))
     assert slope == pytest.approx(expected, rel=0.05)
+
+
+# (c) a 20-degree metal gable 1.5 m a face, bonded across the ridge: face 0
+# under the warm loft, face 1 a cold strip over its whole slope (no heat from
+# inside: its base follows the outside air through the sheet), snow at -3 C
+# under air warming from -6 C to +4 C over 5 h and then holding. The pitch and
+# face are what the ridge can hold: its bonds' tensile break forces (570 N
+# summed at the start) against a face whose wet pull beyond mu_wet and
+# wet_strength is about 200 N;
+# at 40 degrees on a 2 m face (700 N) they break within 2 min of the base
+# letting go. eave_gap 0.08 m lays the two packs close enough at the ridge
+# to bond (53 bonds cross it; at 0.10 m none do)
+FACE, PITCH = 1.5, 20.0
+GABLE = {
+    "roof.shape": "gable", "roof.length": FACE, "roof.width": 1.0,
+    "roof.pitch_deg": PITCH, "roof.material": "metal", "roof.walls": False,
+    "roof.cold_eave": {"face1": FACE - 0.01},
+    "snowpack.faces": "all", "snowpack.nx": 8, "snowpack.ny": 18, "snowpack.nz": 3,
+    "snowpack.radius": 0.05, "snowpack.eave_gap": 0.08,
+    "weather.model": "ramp", "weather.air_c_start": -6.0, "weather.air_c_end": 4.0,
+    "weather.ramp_hours": 5.0,
+    "thermal.snow_initial_c": -3.0, "thermal.roof_u_value": 2.5,
+    "thermal.inside_c": 20.0,
+    "simulation.duration": 12 * 3600.0, "simulation.threads": 1,
+    "output.frame_interval": 0.05, "output.slow_frame_interval": 60.0,
+}  # fmt: skip
+# face 0's pack alone on the same roof and weather (no snow on face 1, so no
+# ridge): 15 rows, the most that stop short of the ridge (the gable's face 0
+# is cut from 18 at it)
+FACE0_ALONE = {
+    **GABLE, "snowpack.faces": "first", "snowpack.ny": 15,
+    "simulation.duration": 8 * 3600.0,
+}  # fmt: skip
+
+
+def _ridge_gauge(record):
+    """Engine.frame that also appends (t [s], the force [N] of the intact
+    bonds across the ridge on face 0's snow along face 0's slope, up-slope
+    positive) to ``record``, from the step's bond forces (the engine's
+    work["load_j"]: each bond's force on its end j), face 0 being the snow on
+    its side of the ridge's vertical plane at the first frame."""
+    plain = Engine.frame
+    seen: dict[str, np.ndarray] = {}
+
+    def frame(self):
+        out = plain(self)
+        m, st = self.model, self.state
+        if not seen:
+            face0 = st.x[:, 1] >= -FACE * np.cos(np.radians(PITCH))
+            seen["face0"] = face0
+            seen["ridge"] = np.flatnonzero(face0[m.bonds.i] != face0[m.bonds.j])
+        r = seen["ridge"]
+        on_j = self.work["load_j"][r, :3].astype(np.float64)
+        on0 = np.where(seen["face0"][m.bonds.j[r]][:, None], on_j, -on_j)
+        hold = on0[st.intact[r]] @ m.roof.up[0]
+        record.append((float(self.t), float(hold.sum())))
+        return out
+
+    return frame
+
+
+@pytest.fixture(scope="module")
+def gable_runs(tmp_path_factory):
+    """The gable (with its ridge gauge's record) and face 0 alone."""
+    root = tmp_path_factory.mktemp("ridge")
+    record: list[tuple[float, float]] = []
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Engine, "frame", _ridge_gauge(record))
+        run(Scenario().with_overrides(GABLE), out=root / "gable", progress=False)
+    run(Scenario().with_overrides(FACE0_ALONE), out=root / "alone", progress=False)
+    return root / "gable", root / "alone", np.array(record)
+
+
+def _ridge_history(run_dir):
+    """(face 1 mask, ridge-bond mask, [(t, ridge bonds intact, face 0 on the
+    roof, face 1 on the roof)]) of a gable run, face 1 being the snow past the
+    ridge's vertical plane at t = 0."""
+    frames = frame_paths(run_dir)
+    x0 = load_frame(frames[0])["x"]
+    face1 = x0[:, 1] < -FACE * np.cos(np.radians(PITCH))
+    with np.load(run_dir / "bonds.npz") as b:
+        ridge = face1[b["bond_i"]] != face1[b["bond_j"]]
+    rows = []
+    for path in frames:
+        f = load_frame(path)
+        rows.append((float(f["t"]), int(f["intact"][ridge].sum()),
+                     float(f["on_roof"][~face1].mean()),
+                     float(f["on_roof"][face1].mean())))  # fmt: skip
+    return face1, ridge, rows
+
+
+def test_c_the_ridge_holds_the_wet_face_until_its_bonds_break(gable_runs):
+    """(c) Face 0 goes wet first (its base holds water within 10 min, while
+    every particle of face 1 is below 0 C); nothing leaves the roof while the
+    ridge's bonds all hold; the snow lets go when they break, after the air
+    has warmed above 0 C (meltwater weakens them: the wet-snow factor), and
+    face 0 goes as one piece cut at the ridge. Face 0 alone on the same roof
+    lets go hours earlier: the ridge held it (measured 4.1 h alone against
+    9.4 h bonded; the test asks for 2 h more, room for thaw changes that
+    move both)."""
+    gable, alone, _ = gable_runs
+    summary = load_summary(gable)
+    assert summary["timeline"][0]["fragments"] == 1  # one pack over the ridge
+    face1, ridge, rows = _ridge_history(gable)
+    assert ridge.sum() >= 8  # every column tied over the ridge
+    wet = _first_water(summary)
+    assert wet <= 600.0
+    at_wet = next(p for p in frame_paths(gable) if float(load_frame(p)["t"]) >= wet)
+    assert load_frame(at_wet)["temperature"][face1].max() < 0.0
+    release = min(r["t"] for r in summary["releases"])
+    assert _off_at(summary, release - 1.0) == 0.0
+    first_break = next(t for t, k, _, _ in rows if k < ridge.sum())
+    air = {e["t"]: e["air_c"] for e in summary["timeline"]}
+    assert air[first_break] > 0.0  # the bonds gave to the thaw, not at once
+    assert first_break <= release
+    # at the release the ridge is gone and face 0 slides off whole
+    t, k, on0, _ = next(r for r in rows if r[0] >= release + 60.0)
+    assert k == 0 and on0 <= 0.1
+    sizes = sorted(r["particles"] for r in summary["releases"] if r["t"] == release)
+    assert int((~face1).sum()) in sizes  # all of face 0, cut at the ridge
+    lone = load_summary(alone)
+    lone_release = min(r["t"] for r in lone["releases"])
+    assert release - wet >= (lone_release - _first_water(lone)) + 2 * 3600.0
+
+
+def test_c_the_ridge_bonds_take_the_wet_face_in_tension(gable_runs):
+    """(c) What holds face 0 moves from its base to the ridge as the base
+    thaws: in face 0's first hour wet the bonds across the ridge pull it up
+    its slope with under a quarter of its weight down the slope (measured
+    0.16), and in the 10 min before the first of them breaks with over half
+    (measured 0.61), more than its base could hold if wholly wet (mu_wet N
+    plus wet_strength over its 120 to 136 base contacts: 0.41 to 0.43 of
+    it), so the ridge, not the base, holds the wet face then. The bounds:
+    0.25 is half again the measured 0.16; 0.5 lies between the wholly wet
+    base's share and the measured 0.61."""
+    gable, _, gauge = gable_runs
+    summary = load_summary(gable)
+    face1, ridge, rows = _ridge_history(gable)
+    f0 = load_frame(frame_paths(gable)[0])
+    weight = 9.81 * f0["mass"][~face1].sum() * np.sin(np.radians(PITCH))
+    t, hold = gauge.T
+    wet = _first_water(summary)
+    first_break = next(t for t, k, _, _ in rows if k < ridge.sum())
+    early = hold[(t > wet) & (t <= wet + 3600.0)]
+    late = hold[(t >= first_break - 600.0) & (t < first_break)]
+    assert early.max() < 0.25 * weight, early.max() / weight
+    assert late.min() > 0.5 * weight, late.min() / weight
