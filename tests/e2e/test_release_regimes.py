@@ -100,11 +100,10 @@ def test_a_released_block_accelerates_as_a_body_on_the_wet_roof(warm_run):
 # under air warming from -6 C to +4 C over 5 h and then holding. The pitch and
 # face are what the ridge can hold: its bonds' tensile break forces (750 N
 # summed at the start, carried unevenly) against a face whose wet pull
-# beyond mu_wet and wet_strength is about 200 N;
-# at 40 degrees on a 2 m face (700 N against 380 N) they break within 2 min
-# of the base
-# letting go. eave_gap 0.08 m lays the two packs close enough at the ridge
-# to bond (53 bonds cross it; at 0.10 m none do)
+# beyond mu_wet and wet_strength is about 200 N; at 40 degrees on a 2 m
+# face (700 N against 380 N) they break within 2 min of the base letting go.
+# eave_gap 0.08 m lays the two packs close enough at the ridge to bond (53
+# bonds cross it; at 0.10 m none do)
 FACE, PITCH = 1.5, 20.0
 GABLE = {
     "roof.shape": "gable", "roof.length": FACE, "roof.width": 1.0,
