@@ -74,10 +74,12 @@ def check_run_dir(run_dir: str | Path) -> list[Path]:
 
 
 def default_mesher(voxel_size: float | None = None, smooth: int = 0) -> Mesher:
-    """``snowslide.surface.extract`` with these settings."""
+    """``snowslide.surface.extract`` with these settings, debris as rough
+    chunks (as the render draws it)."""
     from snowslide.surface import extract
 
-    return lambda frame: extract(frame, voxel_size=voxel_size, smooth=smooth)
+    return lambda frame: extract(frame, voxel_size=voxel_size, smooth=smooth,
+                                 chunks=True)  # fmt: skip
 
 
 def export(
@@ -94,7 +96,7 @@ def export(
 
     mesher : ``frame -> Mesh`` (vertices, faces, normals) for the snow surface;
              ``"default"`` uses ``snowslide.surface.extract(frame, voxel_size,
-             smooth)``; ``None`` writes no surfaces (vtk and usd then hold
+             smooth, chunks=True)``; ``None`` writes no surfaces (vtk and usd then hold
              particles only; ply and obj refuse).
     Returns: ``{"frames": n, "outputs": {fmt: [paths]}, "seconds": {...}}``
              with the wall time of each format, of reading and of meshing [s].

@@ -29,7 +29,8 @@ def mesh_frame_file(
     frame_file: str | Path, out: str | Path, voxel_size: float | None, smooth: int
 ) -> Mesh:
     """Load one frame, mesh it, write the PLY; returns the mesh."""
-    mesh = extract(load_frame(frame_file), voxel_size=voxel_size, smooth=smooth)
+    mesh = extract(load_frame(frame_file), voxel_size=voxel_size, smooth=smooth,
+                   chunks=True)  # as the render draws it  # fmt: skip
     write_ply(mesh, out)
     return mesh
 
