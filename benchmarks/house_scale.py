@@ -1,0 +1,92 @@
+"""Benchmark: a whole house at the paper's resolution (issue 36 item 4).
+
+A 10 x 8 m gable house (walls; the roof 0.5 m beyond them all round), its
+40-degree metal roof under 0.4 m of snow on both faces, bonded across the
+ridge, under the default scene's thaw (scenarios/gable.toml's weather and
+thermal keys), for 12 hours. At r = 3 cm (the paper's) that is about 250,000
+particles; the issue's targets: wall time <= 30 min on 2 cores, peak memory
+<= 1 KB a particle plus the frames' buffer, frames on disk <= 10 GB.
+
+    .venv/bin/python benchmarks/house_scale.py [--radius 0.03] [--hours 12]
+                                               [--out DIR] [--threads 0]
+
+Prints the particle count, the wall time and its split between the two
+clocks, the peak resident memory per particle, the frames' bytes on disk and
+the releases. A coarser ``--radius`` gives the same house with fewer
+particles (0.075: about 20,000), to measure how the cost grows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import resource
+import tempfile
+import time
+from pathlib import Path
+
+from snowslide.config import Scenario
+from snowslide.config.lattice import lattice_steps
+from snowslide.simulate import run
+
+ROOT = Path(__file__).resolve().parents[1]
+HOUSE_ALONG, HOUSE_DEEP, OVERHANG = 10.0, 8.0, 0.5  # [m] the walls; the eave
+PITCH, DEPTH, EAVE_HEIGHT = 40.0, 0.4, 5.0  # [deg], [m] of snow, [m]
+EAVE_GAP = 0.1  # [m] the pack's lower edge up from the eave
+
+
+def house(radius: float, hours: float, threads: int) -> Scenario:
+    """The house scenario at particle radius ``radius`` [m]."""
+    width = HOUSE_ALONG + 2 * OVERHANG  # [m] along the eave
+    run_plan = HOUSE_DEEP / 2 + OVERHANG  # [m] eave to ridge in plan
+    length = run_plan / math.cos(math.radians(PITCH))  # along the slope
+    dy, dz, _ = lattice_steps("hcp", radius)
+    nx = int((width - 0.2) / (2 * radius))
+    # each face's lattice reaches a few rows past the ridge, so the two
+    # faces' packs are cut there and bonded across it
+    ny = math.ceil((length - EAVE_GAP) / dy) + 3
+    nz = max(2, round((DEPTH - 2 * radius) / dz) + 1)
+    base = Scenario.from_toml(ROOT / "scenarios" / "gable.toml")
+    return base.with_overrides({
+        "roof.width": round(width, 6), "roof.length": round(length, 6),
+        "roof.pitch_deg": PITCH, "roof.eave_height": EAVE_HEIGHT,
+        "roof.overhang": OVERHANG,
+        "snowpack.radius": radius, "snowpack.nx": nx, "snowpack.ny": ny,
+        "snowpack.nz": nz, "snowpack.eave_gap": EAVE_GAP,
+        "simulation.duration": hours * 3600.0, "simulation.threads": threads,
+    })  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--radius", type=float, default=0.03)
+    ap.add_argument("--hours", type=float, default=12.0)
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    scenario = house(args.radius, args.hours, args.threads)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = args.out or Path(tmp) / "house"
+        t0 = time.perf_counter()
+        s = run(scenario, out=out, force=True, progress=False)
+        wall = time.perf_counter() - t0
+        frames = sum(p.stat().st_size for p in (out / "frames").glob("*.npz"))
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # [B] Linux
+    n, split = s["particles"], s["clock_wall"]
+    print(f"house {HOUSE_ALONG:g} x {HOUSE_DEEP:g} m, r = {args.radius:g} m: "
+          f"{n} particles, {args.hours:g} h of thaw in {wall:.1f} s wall "
+          f"(target 1800 s: {'PASS' if wall <= 1800 else 'OVER'})")  # fmt: skip
+    slow_h, fast_s = s["clock"]["slow_s"] / 3600, s["clock"]["dynamic_s"]
+    print(f"clocks: slow {split['slow_s']:.1f} s for {slow_h:.2f} h, "
+          f"dynamic {split['dynamic_s']:.1f} s for {fast_s:.1f} s")  # fmt: skip
+    print(f"peak memory {peak / 2**20:.0f} MiB ({peak / n:.0f} B a particle; "
+          f"target 1024 B plus the frames' buffer)")  # fmt: skip
+    print(f"frames {s['frames']}, {frames / 2**20:.1f} MiB on disk "
+          f"({frames / max(1, s['frames']) / n:.1f} B a particle a frame)")  # fmt: skip
+    print(f"{len(s['releases'])} releases: "
+          + ", ".join(f"{r['t'] / 3600:.2f} h ({r['air_c']:+.1f} C, {r['particles']})"
+                      for r in s["releases"]))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
