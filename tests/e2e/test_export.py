@@ -47,7 +47,7 @@ def test_export_and_plot_a_real_run(tiny_run, cli):
     grid = meshio.read(tiny_run / "vtk" / f"particles_{len(paths) - 1:05d}.vtu")
     np.testing.assert_array_equal(grid.points, last["x"])
     stage = Usd.Stage.Open(str(tiny_run / "snow.usdc"))
-    points = UsdGeom.Points(stage.GetPrimAtPath("/Snow/Particles"))
+    points = UsdGeom.Points(stage.GetPrimAtPath("/Run/Snow/Particles"))
     assert points.GetPointsAttr().GetNumTimeSamples() == len(paths)
     table = pd.read_parquet(tiny_run / "fragments.parquet")
     total = table.groupby("frame")["mass"].sum().to_numpy()

@@ -209,10 +209,10 @@ def test_usd_time_samples_points_widths_and_rate(run_dir):
     assert UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z
     assert UsdGeom.GetStageMetersPerUnit(stage) == 1.0
     assert (stage.GetStartTimeCode(), stage.GetEndTimeCode()) == (0, N_FRAMES - 1)
-    points = UsdGeom.Points(stage.GetPrimAtPath("/Snow/Particles"))
+    points = UsdGeom.Points(stage.GetPrimAtPath("/Run/Snow/Particles"))
     assert points.GetPointsAttr().GetNumTimeSamples() == len(frames)
     density = UsdGeom.PrimvarsAPI(points).GetPrimvar("density")
-    mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/Snow/Surface"))
+    mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/Run/Snow/Surface"))
     for k, frame in enumerate(frames):
         # float32 in USD: 1e-6 relative
         got = np.array(points.GetPointsAttr().Get(k))
@@ -228,6 +228,104 @@ def test_usd_time_samples_points_widths_and_rate(run_dir):
         )
         idx = np.array(mesh.GetFaceVertexIndicesAttr().Get(k))
         np.testing.assert_array_equal(idx, ref.faces.ravel())
+
+
+def test_usd_file_is_readable_by_group_and_others(run_dir):
+    """Written through a 0600 temporary file: the rename must not keep 0600."""
+    import os
+
+    old = os.umask(0o022)
+    try:
+        export(run_dir, ["usd"], mesher=sphere_mesher)
+    finally:
+        os.umask(old)
+    mode = (run_dir / "snow.usdc").stat().st_mode
+    assert mode & 0o044 == 0o044, oct(mode)
+
+
+def test_usd_snow_material_switchable_prims_and_ground(run_dir):
+    from pxr import Usd, UsdGeom, UsdShade
+
+    export(run_dir, ["usd"], mesher=sphere_mesher)
+    stage = Usd.Stage.Open(str(run_dir / "snow.usdc"))
+    assert stage.GetDefaultPrim().GetPath() == "/Run"
+    for path in ("/Run/Snow/Surface", "/Run/Snow/Particles"):
+        prim = stage.GetPrimAtPath(path)
+        assert prim.IsValid() and prim.IsA(UsdGeom.Imageable)
+        bound, _ = UsdShade.MaterialBindingAPI(prim).ComputeBoundMaterial()
+        assert bound.GetPath() == "/Run/Looks/Snow"
+
+    # the surface is what renders; the grains are there to switch on
+    def seen(path):
+        return UsdGeom.Imageable(stage.GetPrimAtPath(path)).ComputeVisibility()
+
+    assert seen("/Run/Snow/Surface") == "inherited"
+    assert seen("/Run/Snow/Particles") == "invisible"
+    shader = UsdShade.Shader(stage.GetPrimAtPath("/Run/Looks/Snow/Surface"))
+    assert shader.GetIdAttr().Get() == "UsdPreviewSurface"
+    rgb = np.array(shader.GetInput("diffuseColor").Get())
+    assert (rgb > 0.85).all() and rgb[2] > rgb[0]  # white, a little blue
+    assert shader.GetInput("roughness").Get() == pytest.approx(0.6)
+    # the ground: one quad at z = 0 facing up, under every particle of every frame
+    ground = UsdGeom.Mesh(stage.GetPrimAtPath("/Run/Ground"))
+    v = np.array(ground.GetPointsAttr().Get())
+    assert list(ground.GetFaceVertexCountsAttr().Get()) == [4]
+    assert (v[:, 2] == 0).all()
+    i = np.array(ground.GetFaceVertexIndicesAttr().Get())
+    assert np.cross(v[i[1]] - v[i[0]], v[i[2]] - v[i[0]])[2] > 0
+    x = np.concatenate([f["x"] for f in frames_of(run_dir)])
+    assert (v[:, :2].min(0) < x[:, :2].min(0)).all()
+    assert (v[:, :2].max(0) > x[:, :2].max(0)).all()
+    bound, _ = UsdShade.MaterialBindingAPI(ground.GetPrim()).ComputeBoundMaterial()
+    assert bound.GetPath() == "/Run/Looks/Ground"
+
+
+def test_usd_frame_times_as_data_and_float32_points(run_dir):
+    from pxr import Sdf, Usd, UsdGeom
+
+    export(run_dir, ["usd"], stride=2, mesher=sphere_mesher)
+    frames = frames_of(run_dir)[::2]
+    stage = Usd.Stage.Open(str(run_dir / "snow.usdc"))
+    root = stage.GetPrimAtPath("/Run")
+    want = [float(f["t"]) for f in frames]
+    assert list(root.GetCustomDataByKey("snowslide:frame_times")) == want
+    assert list(root.GetCustomDataByKey("snowslide:frame_codes")) == [0, 2, 4]
+    t = root.GetAttribute("snowslide:t")
+    assert [t.Get(c) for c in (0, 2, 4)] == want
+    points = UsdGeom.Points(stage.GetPrimAtPath("/Run/Snow/Particles"))
+    for attr in (points.GetPointsAttr(), points.GetVelocitiesAttr()):
+        assert attr.GetTypeName() == Sdf.ValueTypeNames.Point3fArray or (
+            attr.GetTypeName() == Sdf.ValueTypeNames.Vector3fArray
+        )
+    surface = UsdGeom.Mesh(stage.GetPrimAtPath("/Run/Snow/Surface"))
+    assert surface.GetPointsAttr().GetTypeName() == Sdf.ValueTypeNames.Point3fArray
+
+
+def test_usd_unchanged_arrays_are_held_not_resampled(tmp_path):
+    """Widths never change: one sample. Density holds still for frames 0-2
+    and jumps at 3: between 0 and 2 it reads the held value (no blend toward
+    frame 3's), and at 2.5 it blends only frames 2 and 3."""
+    from pxr import Usd, UsdGeom
+
+    from snowslide.io.usd import UsdWriter
+
+    n = 4
+    writer = UsdWriter(tmp_path, fps=FPS)
+    dens = [np.full(n, 200.0)] * 3 + [np.full(n, 300.0)] * 2
+    for k, d in enumerate(dens):
+        writer.add(k, {"t": k / FPS, "x": np.full((n, 3), float(k)),
+                       "v": np.zeros((n, 3)), "radius": np.full(n, RADIUS),
+                       "density": d}, None)  # fmt: skip
+    writer.close()
+    stage = Usd.Stage.Open(str(tmp_path / "snow.usdc"))
+    points = UsdGeom.Points(stage.GetPrimAtPath("/Run/Snow/Particles"))
+    assert points.GetWidthsAttr().GetNumTimeSamples() == 1
+    np.testing.assert_allclose(points.GetWidthsAttr().Get(4), 2 * RADIUS, rtol=1e-6)
+    density = UsdGeom.PrimvarsAPI(points).GetPrimvar("density")
+    assert density.GetAttr().GetTimeSamples() == [0.0, 2.0, 3.0]
+    for code, want in [(0, 200), (1, 200), (1.5, 200), (2, 200), (2.5, 250),
+                       (3, 300), (4, 300)]:  # fmt: skip
+        np.testing.assert_allclose(density.Get(code), want, rtol=1e-6)
 
 
 # -- PLY / OBJ sequences ----------------------------------------------------

@@ -41,26 +41,36 @@ def one_triangle(fr: dict) -> Mesh:
 
 
 def builtin(shape: str):
+    if shape == "house":  # a gable on its house's walls, 0.5 m in from the eaves
+        return planar_roof("gable", 40.0, 2.0, 3.0, 3.0, overhang=0.5)
     return planar_roof(shape, 40.0, 2.0, 3.0, 3.0)
 
 
-ROOFS = [*EXAMPLES, "shed", "gable"]
+ROOFS = [*EXAMPLES, "shed", "gable", "house"]
 
 
 def geometry_of(name: str):
-    return builtin(name) if name in ("shed", "gable") else example_geometry(name)
+    if name in ("shed", "gable", "house"):
+        return builtin(name)
+    return example_geometry(name)
 
 
 def triangles_of(geo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(T, 3, 3) corners [m], (T,) surface, (T,) holds snow of the geometry's
-    triangles; a built-in roof: two a face, in io.roof_mesh's order."""
+    triangles; a built-in roof: two a face, in io.roof_mesh's order, wound
+    outward."""
     if geo.is_mesh:
-        face = geo.tri_face
-        return geo.tri, geo.face_group[face], geo.face_is_roof[face]
-    tri = np.concatenate(
-        [geo.corners(f)[[[0, 1, 2], [0, 2, 3]]] for f in range(geo.n_faces)]
-    )
-    face = np.repeat(np.arange(geo.n_faces), 2)
+        tri, face = geo.tri.copy(), geo.tri_face
+    else:
+        tri = np.concatenate(
+            [geo.corners(f)[[[0, 1, 2], [0, 2, 3]]] for f in range(geo.n_faces)]
+        )
+        face = np.repeat(np.arange(geo.n_faces), 2)
+    # each wound to face along its face's normal (out of the snow side, out of
+    # the house): swap the last two corners of those that face the other way
+    wound = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    back = (wound * geo.normal[face]).sum(axis=1) < 0
+    tri[back] = tri[back][:, [0, 2, 1]]
     return tri, geo.face_group[face], geo.face_is_roof[face]
 
 
@@ -157,33 +167,75 @@ def test_obj_has_one_group_and_material_per_surface(exported):
         assert f"newmtl {geo.group_material[g]}\n" in mtl
 
 
-def test_usd_roof_prim_with_surfaces_as_subsets(exported):
+def usd_house(stage):
+    """(T, 3, 3) corners, (T,) group, (T,) is_roof of /Run/House/Roof then
+    /Run/House/Walls, and each mesh with its triangles' rows."""
+    from pxr import UsdGeom
+
+    tris, groups, roofs, parts = [], [], [], []
+    for name in ("Roof", "Walls"):
+        prim = stage.GetPrimAtPath(f"/Run/House/{name}")
+        if not prim.IsValid():
+            continue
+        mesh = UsdGeom.Mesh(prim)
+        counts = np.array(mesh.GetFaceVertexCountsAttr().Get())
+        assert (counts == 3).all()
+        idx = np.array(mesh.GetFaceVertexIndicesAttr().Get()).reshape(-1, 3)
+        tris.append(np.array(mesh.GetPointsAttr().Get())[idx])
+        api = UsdGeom.PrimvarsAPI(mesh)
+        assert api.GetPrimvar("group").GetInterpolation() == UsdGeom.Tokens.uniform
+        groups.append(np.array(api.GetPrimvar("group").Get()))
+        roofs.append(np.array(api.GetPrimvar("is_roof").Get()).astype(bool))
+        assert roofs[-1].all() == (name == "Roof") and roofs[-1].any() == (
+            name == "Roof"
+        )
+        parts.append((mesh, groups[-1]))
+    return np.concatenate(tris), np.concatenate(groups), np.concatenate(roofs), parts
+
+
+def test_usd_house_prims_with_surfaces_as_subsets(exported):
     from pxr import Usd, UsdGeom, UsdShade
 
     run, geo, _ = exported
     tri, group, is_roof = triangles_of(geo)
     stage = Usd.Stage.Open(str(run / "snow.usdc"))
-    mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/Snow/Roof"))
-    assert mesh
-    counts = np.array(mesh.GetFaceVertexCountsAttr().Get())
-    idx = np.array(mesh.GetFaceVertexIndicesAttr().Get()).reshape(-1, 3)
-    points = np.array(mesh.GetPointsAttr().Get())
-    assert counts.tolist() == [3] * len(tri)
-    np.testing.assert_allclose(points[idx], tri, atol=F32)
-    api = UsdGeom.PrimvarsAPI(mesh)
-    np.testing.assert_array_equal(np.array(api.GetPrimvar("group").Get()), group)
-    np.testing.assert_array_equal(np.array(api.GetPrimvar("is_roof").Get()), is_roof)
-    assert api.GetPrimvar("group").GetInterpolation() == UsdGeom.Tokens.uniform
-    subsets = UsdGeom.Subset.GetGeomSubsets(mesh, "face", "materialBind")
-    seen = np.zeros(len(tri), dtype=int)
-    for s in subsets:
-        faces = np.array(s.GetIndicesAttr().Get())
-        seen[faces] += 1
-        name = s.GetPrim().GetAttribute("snowslide:surface").Get()
-        g = list(geo.groups).index(name)
-        assert (group[faces] == g).all()
-        material = s.GetPrim().GetAttribute("snowslide:material").Get()
-        assert material == geo.group_material[g]
-        bound, _ = UsdShade.MaterialBindingAPI(s.GetPrim()).ComputeBoundMaterial()
-        assert bound.GetPrim().IsValid()
-    assert (seen == 1).all()  # the subsets partition the triangles
+    got, got_group, got_roof, parts = usd_house(stage)
+    order = np.concatenate([np.flatnonzero(is_roof), np.flatnonzero(~is_roof)])
+    assert len(got) == len(tri)
+    np.testing.assert_allclose(got, tri[order], atol=F32)
+    np.testing.assert_array_equal(got_group, group[order])
+    np.testing.assert_array_equal(got_roof, is_roof[order])
+    for mesh, mine in parts:
+        seen = np.zeros(len(mine), dtype=int)
+        for s in UsdGeom.Subset.GetGeomSubsets(mesh, "face", "materialBind"):
+            faces = np.array(s.GetIndicesAttr().Get())
+            seen[faces] += 1
+            name = s.GetPrim().GetAttribute("snowslide:surface").Get()
+            g = list(geo.groups).index(name)
+            assert (mine[faces] == g).all()
+            material = s.GetPrim().GetAttribute("snowslide:material").Get()
+            assert material == geo.group_material[g]
+            api = UsdShade.MaterialBindingAPI(s.GetPrim())
+            bound, _ = api.ComputeBoundMaterial()
+            assert bound.GetPrim().IsValid()
+        assert (seen == 1).all()  # the subsets partition the triangles
+
+
+def test_usd_roof_faces_up_and_walls_face_out(exported):
+    """Each triangle's winding normal (right-handed) is its face's normal: up
+    out of the snow side on the roof, out of the house on a wall."""
+    from pxr import Usd
+
+    run, geo, _ = exported
+    stage = Usd.Stage.Open(str(run / "snow.usdc"))
+    got, _, got_roof, _ = usd_house(stage)
+    n = np.cross(got[:, 1] - got[:, 0], got[:, 2] - got[:, 0])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    _, _, is_roof = triangles_of(geo)
+    face = geo.tri_face if geo.is_mesh else np.repeat(np.arange(geo.n_faces), 2)
+    order = np.concatenate([np.flatnonzero(is_roof), np.flatnonzero(~is_roof)])
+    want = geo.normal[face][order]
+    # float32 corners over a >= 0.1 m triangle: normals to well under 1e-4
+    assert ((n * want).sum(axis=1) > 0.99).all()
+    if not geo.is_mesh:  # a built-in roof: every roof triangle faces up
+        assert (n[got_roof, 2] > 0.5).all()

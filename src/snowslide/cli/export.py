@@ -102,7 +102,7 @@ def register(
             "DIR/snow.usdc; ply/obj: DIR/ply/snow_0001.ply ... (1-based, $F4); "
             "csv/parquet: DIR/fragments.csv|parquet (one row per fragment and frame). "
             "vtk, usd, ply and obj also write the roof (a mesh roof: the whole "
-            "house) in the snow's frame: DIR/roof/roof.vtu|ply|obj, /Snow/Roof."
+            "house) in the snow's frame: DIR/roof/roof.vtu|ply|obj, /Run/House."
         ),
     )
     p.add_argument("dir", help="run folder (from snowslide run --out DIR)")

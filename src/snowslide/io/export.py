@@ -6,7 +6,7 @@ format     writes (under the run folder DIR)             for
 vtk        vtk/particles_NNNNN.vtu, vtk/snow_NNNNN.vtu,  ParaView
            snow.pvd (+ vtk/particles.pvd, surface.pvd),
            roof/roof.vtu
-usd        snow.usdc (with /Snow/Roof)                   Blender, Houdini, usdview
+usd        snow.usdc (snow, house, ground, looks)        Blender, Houdini, usdview
 ply        ply/snow_0001.ply ... + sequence.json,        Blender, Houdini ($F4)
            roof/roof.ply
 obj        obj/snow_0001.obj ... + sequence.json,        Blender, Houdini ($F4)
@@ -174,9 +174,11 @@ def _writers(
 
                 writers[name] = VtkWriter(run_dir, bond_i, bond_j, roof=roof)
             elif name == "usd":
+                from snowslide.io.geometry import load_ground_kind
                 from snowslide.io.usd import UsdWriter
 
-                writers[name] = UsdWriter(run_dir, fps=1.0 / interval, roof=roof)
+                writers[name] = UsdWriter(run_dir, fps=1.0 / interval, roof=roof,
+                                          ground=load_ground_kind(run_dir))  # fmt: skip
             elif name in MESH_FORMATS:
                 from snowslide.io.meshes import MeshSequenceWriter
 

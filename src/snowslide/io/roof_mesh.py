@@ -10,7 +10,7 @@ folders hold nothing but the sequence):
 - ``DIR/roof/roof.vtu``: triangles with cell data ``group`` (surface index),
   ``face`` (flat face), ``material`` (index into the sorted material names)
   and ``is_roof`` (UInt8: holds snow);
-- ``/Snow/Roof`` in ``snow.usdc`` (io.usd);
+- ``/Run/House/Roof`` and ``/Run/House/Walls`` in ``snow.usdc`` (io.usd);
 - ``DIR/roof/roof.ply``: float32 positions, face properties ``group``,
   ``face``, ``is_roof`` (trimesh's writer);
 - ``DIR/roof/roof.obj`` + ``roof.mtl``: one ``g`` (surface name) and
@@ -18,7 +18,9 @@ folders hold nothing but the sequence):
   linear RGB (snowslide.roof.looks; Blender's importer reads Kd as linear).
 
 A built-in roof exports its faces, two triangles each (eave left, eave right,
-ridge right / eave left, ridge right, ridge left), one surface per face.
+ridge right / eave left, ridge right, ridge left), one surface per face. Every
+triangle is wound to face along its face's normal (:func:`outward`): a roof
+face's front is its snow side, a wall's the outside of the house.
 """
 
 from __future__ import annotations
@@ -73,6 +75,20 @@ def welded(roof: RoofGeometry) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     return corners[first], inverse.reshape(-1, 3).astype(np.int64)
 
 
+def outward(
+    vertices: NDArray[np.float64], faces: NDArray[np.int64], normal: NDArray[np.float64]
+) -> NDArray[np.int64]:
+    """``faces`` (T, 3) with each triangle wound (right-handed) to face along
+    its face's ``normal`` (T, 3): out of the snow side of a roof face, out of
+    the house for a wall, as renderers and Blender take a face's front."""
+    v = vertices[faces]
+    wound = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    flip = np.einsum("tk,tk->t", wound, normal) < 0.0
+    out = faces.copy()
+    out[flip] = out[flip][:, [0, 2, 1]]
+    return out
+
+
 def roof_mesh(roof: RoofGeometry) -> RoofMesh:
     """The triangles of a run's roof (see the module docstring)."""
     if roof.is_mesh:
@@ -83,6 +99,7 @@ def roof_mesh(roof: RoofGeometry) -> RoofMesh:
         base = 4 * np.arange(roof.n_faces)[:, None, None]
         faces = (base + np.array([[0, 1, 2], [0, 2, 3]])).reshape(-1, 3)
         face = np.repeat(np.arange(roof.n_faces, dtype=np.int64), 2)
+    faces = outward(vertices, faces, np.asarray(roof.normal)[face])
     return RoofMesh(
         vertices=np.ascontiguousarray(vertices, dtype=np.float64),
         faces=faces.astype(np.int64),

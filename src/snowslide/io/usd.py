@@ -1,24 +1,47 @@
-"""USD export (usd-core): one ``DIR/snow.usdc`` with time-sampled particles and surface.
+"""USD export (usd-core): one ``DIR/snow.usdc``, a scene an artist can shoot.
 
-Stage layout (default prim ``/Snow``, an Xform)::
+Stage layout (default prim ``/Run``, an Xform; every prim below can be
+deactivated or hidden on its own)::
 
-    /Snow/Particles   UsdGeom.Points  points, widths = 2 r, velocities, extent;
-                      primvars density [kg/m^3], moisture [-], mass [kg],
-                      fragment (int), on_roof (int 0/1), all vertex-interpolated
-    /Snow/Surface     UsdGeom.Mesh    points, faceVertexCounts/Indices, normals,
-                      extent (topology varies per sample: marching cubes)
-    /Snow/Roof        UsdGeom.Mesh    the run's roof (a mesh roof: the whole
-                      house), not time-sampled (io.roof_mesh); uniform primvars
-                      group, face, is_roof (int); one GeomSubset per surface
-                      (family materialBind, named after it, with its material
-                      name in ``snowslide:material``) bound to a
-                      UsdPreviewSurface of its look (/Snow/Looks, snowslide.roof.looks)
+    /Run                 Xform; ``snowslide:t`` [s] time-sampled: each
+                         frame's simulated time; customData
+                         ``snowslide:frame_times`` [s] and
+                         ``snowslide:frame_codes`` (the same, as arrays)
+    /Run/Snow            Xform
+    /Run/Snow/Surface    UsdGeom.Mesh    points, faceVertexCounts/Indices,
+                         normals, extent (topology varies per sample:
+                         marching cubes); bound to /Run/Looks/Snow
+    /Run/Snow/Particles  UsdGeom.Points  points, widths = 2 r, velocities,
+                         extent; primvars density [kg/m^3], moisture [-],
+                         mass [kg], fragment (int), on_roof (int 0/1), all
+                         vertex-interpolated; bound to /Run/Looks/Snow;
+                         ``visibility = invisible`` (the surface is the snow
+                         a picture shows; make it visible to see the grains)
+    /Run/House/Roof      UsdGeom.Mesh    the triangles that hold snow
+                         (io.roof_mesh), wound so their normals point out of
+                         the snow side (up); uniform primvars group, face,
+                         is_roof (int); one GeomSubset per surface (family
+                         materialBind, named after it, its material name in
+                         ``snowslide:material``) bound to a UsdPreviewSurface
+                         of its look (/Run/Looks, snowslide.roof.looks)
+    /Run/House/Walls     UsdGeom.Mesh    the rest of the house (walls, gable
+                         ends; a mesh roof's own), normals out of the house,
+                         the same primvars and subsets
+    /Run/Ground          UsdGeom.Mesh    a quad at z = 0 covering the roof
+                         and every particle of every frame, 2 m beyond;
+                         bound to /Run/Looks/Ground
+    /Run/Looks/Snow      UsdPreviewSurface: white-blue diffuse, roughness 0.6
 
 Time code = the run's frame number (``frames/frame_NNNNN.npz``), and
 ``timeCodesPerSecond = framesPerSecond = 1 / output.frame_interval``, so one
-second of stage time is one simulated second; with ``--stride K`` samples sit
-on every K-th time code. ``metersPerUnit = 1``, ``upAxis = Z`` (DESIGN §1).
-USD stores points as float32 (``point3f[]``): about 1e-7 relative precision.
+second of stage time is one simulated second while the dynamic clock runs;
+the slow clock's frames (a thaw run) are hours apart in simulated time but
+one frame apart in time codes: their simulated time is ``snowslide:t``. With
+``--stride K`` samples sit on every K-th time code. ``metersPerUnit = 1``,
+``upAxis = Z`` (DESIGN §1). Points, velocities and primvars are float32
+(``point3f[]``: about 1e-7 relative precision); widths and primvars are
+written only at the frames where they change (USD holds a value until its
+next sample), so a run's file holds little more than its positions.
 """
 
 from __future__ import annotations
@@ -30,6 +53,8 @@ from typing import Any
 
 import numpy as np
 
+from snowslide.io.frames import _UMASK
+
 PRIMVARS = {  # frame key -> (primvar name, Sdf type name)
     "density": ("density", "FloatArray"),
     "moisture": ("moisture", "FloatArray"),
@@ -37,6 +62,13 @@ PRIMVARS = {  # frame key -> (primvar name, Sdf type name)
     "fragment": ("fragment", "IntArray"),
     "on_roof": ("on_roof", "IntArray"),
 }
+INTS = ("fragment", "on_roof")
+# linear RGB and roughness of the scene's own looks: snow white with a blue
+# tint (fresh snow's albedo 0.8-0.95, bluish in its shade); the ground under
+# the run's snow cover a duller snow (a rigid ground: grey)
+SNOW_RGB, SNOW_ROUGHNESS = (0.88, 0.91, 0.95), 0.6
+GROUND_RGB = {"snow": (0.75, 0.77, 0.8), "rigid": (0.35, 0.34, 0.32)}
+GROUND_MARGIN = 2.0  # [m] the ground quad reaches this far beyond the scene
 
 
 def _pxr():
@@ -54,9 +86,14 @@ class UsdWriter:
 
     needs_mesh = True
 
-    def __init__(self, run_dir: str | Path, fps: float, roof: Any = None) -> None:
-        """roof : the run's ``io.roof_mesh.RoofMesh`` (None: no /Snow/Roof)"""
+    def __init__(
+        self, run_dir: str | Path, fps: float, roof: Any = None, ground: str = "snow"
+    ) -> None:
+        """roof   : the run's ``io.roof_mesh.RoofMesh`` (None: no /Run/House)
+        ground : the ground's kind ("snow", "rigid"), for its look"""
         Sdf, Usd, UsdGeom, Vt = _pxr()
+        from pxr import UsdShade
+
         self._Sdf, self._UsdGeom, self._Vt = Sdf, UsdGeom, Vt
         self.path = Path(run_dir) / "snow.usdc"
         self.stage = stage = Usd.Stage.CreateInMemory()
@@ -64,13 +101,19 @@ class UsdWriter:
         UsdGeom.SetStageMetersPerUnit(stage, 1.0)
         stage.SetTimeCodesPerSecond(fps)
         stage.SetFramesPerSecond(fps)
-        root = UsdGeom.Xform.Define(stage, "/Snow")
+        self.root = root = UsdGeom.Xform.Define(stage, "/Run")
         stage.SetDefaultPrim(root.GetPrim())
-        self.points = UsdGeom.Points.Define(stage, "/Snow/Particles")
-        self.mesh = UsdGeom.Mesh.Define(stage, "/Snow/Surface")
+        UsdGeom.Xform.Define(stage, "/Run/Snow")
+        snow = _preview_material(stage, "Snow", SNOW_RGB, Sdf, UsdShade,
+                                 SNOW_ROUGHNESS)  # fmt: skip
+        self.mesh = UsdGeom.Mesh.Define(stage, "/Run/Snow/Surface")
         self.mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
         self.mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
         self.mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        self.points = UsdGeom.Points.Define(stage, "/Run/Snow/Particles")
+        self.points.CreateVisibilityAttr(UsdGeom.Tokens.invisible)
+        for prim in (self.mesh, self.points):
+            UsdShade.MaterialBindingAPI.Apply(prim.GetPrim()).Bind(snow)
         api = UsdGeom.PrimvarsAPI(self.points)
         self.primvars = {
             key: api.CreatePrimvar(
@@ -78,12 +121,40 @@ class UsdWriter:
             )
             for key, (name, type_name) in PRIMVARS.items()
         }
-        self.time_attr = self.points.GetPrim().CreateAttribute(
+        self.time_attr = root.GetPrim().CreateAttribute(
             "snowslide:t", Sdf.ValueTypeNames.Double
         )  # the frame's simulated time [s], exact (time codes are frame numbers)
         self.codes: list[int] = []
+        self.times: list[float] = []
+        self._held: dict[str, tuple[np.ndarray, float, float]] = {}
+        self._lo = np.full(2, np.inf)
+        self._hi = np.full(2, -np.inf)
+        self._ground = ground
         if roof is not None:
-            _define_roof(stage, roof)
+            _define_house(stage, roof)
+            self._grow(np.asarray(roof.vertices))
+
+    def _grow(self, x: np.ndarray) -> None:
+        """Widen the scene's plan extent (for the ground) by points ``x``."""
+        if len(x):
+            self._lo = np.minimum(self._lo, x[:, :2].min(axis=0))
+            self._hi = np.maximum(self._hi, x[:, :2].max(axis=0))
+
+    def _set_held(self, key: str, attr: Any, value: np.ndarray, code: float) -> None:
+        """Sample ``attr`` at ``code`` only where ``value`` differs from the
+        last sample; before a change, the old value is sampled again at the
+        last frame that had it, so interpolation never blends across frames
+        it held still."""
+        Vt = self._Vt
+        held = self._held.get(key)
+        if held is not None and np.array_equal(held[0], value):
+            self._held[key] = (held[0], held[1], code)
+            return
+        as_vt = Vt.IntArray.FromNumpy if key in INTS else Vt.FloatArray.FromNumpy
+        if held is not None and held[2] != held[1]:
+            attr.Set(as_vt(held[0]), held[2])
+        attr.Set(as_vt(value), code)
+        self._held[key] = (value, code, code)
 
     def add(self, index: int, frame: dict[str, np.ndarray], mesh: Any) -> None:
         Vt, UsdGeom = self._Vt, self._UsdGeom
@@ -91,7 +162,7 @@ class UsdWriter:
         x = np.asarray(frame["x"], dtype=np.float32)
         widths = (2.0 * np.asarray(frame["radius"])).astype(np.float32)
         self.points.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(x), code)
-        self.points.GetWidthsAttr().Set(Vt.FloatArray.FromNumpy(widths), code)
+        self._set_held("widths", self.points.GetWidthsAttr(), widths, code)
         self.points.GetVelocitiesAttr().Set(
             Vt.Vec3fArray.FromNumpy(np.asarray(frame["v"], dtype=np.float32)), code
         )
@@ -102,18 +173,17 @@ class UsdWriter:
         self.points.GetExtentAttr().Set(
             Vt.Vec3fArray.FromNumpy(np.array(extent, dtype=np.float32)), code
         )
+        self._grow(np.asarray(extent))
         for key, primvar in self.primvars.items():
-            if key not in frame:
-                continue
-            if key in ("fragment", "on_roof"):
-                value = Vt.IntArray.FromNumpy(np.asarray(frame[key], dtype=np.int32))
-            else:
-                value = Vt.FloatArray.FromNumpy(np.asarray(frame[key], np.float32))
-            primvar.Set(value, code)
+            if key in frame:
+                dtype = np.int32 if key in INTS else np.float32
+                value = np.asarray(frame[key], dtype=dtype)
+                self._set_held(key, primvar, value, code)
         self.time_attr.Set(float(frame["t"]), code)
         if mesh is not None:
             self._add_mesh(mesh, code, UsdGeom, Vt)
         self.codes.append(index)
+        self.times.append(float(frame["t"]))
 
     def _add_mesh(self, mesh: Any, code: float, UsdGeom: Any, Vt: Any) -> None:
         v = np.asarray(mesh.vertices, dtype=np.float32).reshape(-1, 3)
@@ -135,11 +205,20 @@ class UsdWriter:
         )
 
     def close(self) -> list[Path]:
+        Vt = self._Vt
         if self.codes:
             self.stage.SetStartTimeCode(float(self.codes[0]))
             self.stage.SetEndTimeCode(float(self.codes[-1]))
+        prim = self.root.GetPrim()
+        prim.SetCustomDataByKey(
+            "snowslide:frame_times", Vt.DoubleArray(self.times)
+        )  # [s] simulated time of each sampled frame, in time-code order
+        prim.SetCustomDataByKey("snowslide:frame_codes", Vt.IntArray(self.codes))
+        if np.isfinite(self._lo).all():
+            _define_ground(self.stage, self._lo - GROUND_MARGIN,
+                           self._hi + GROUND_MARGIN, self._ground)  # fmt: skip
         layer = self.stage.GetRootLayer()
-        layer.documentation = "snowslide run: roof snow particles and surface"
+        layer.documentation = "snowslide run: roof snow, its surface, house, ground"
         self.path.parent.mkdir(parents=True, exist_ok=True)
         # Sdf picks the file format from the extension, so the temporary name
         # ends in .usdc too; rename over the final name once it is on disk.
@@ -152,6 +231,7 @@ class UsdWriter:
                 raise OSError(f"USD could not write {tmp}")
             with open(tmp, "rb") as fh:
                 os.fsync(fh.fileno())
+            os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; the usual mode
             os.replace(tmp, self.path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -159,68 +239,103 @@ class UsdWriter:
         return [self.path]
 
 
-def _define_roof(stage: Any, roof: Any) -> Any:
-    """``/Snow/Roof`` (see the module docstring) from a RoofMesh."""
+def _define_house(stage: Any, roof: Any) -> None:
+    """``/Run/House/Roof`` and ``/Run/House/Walls`` (see the module docstring)."""
+    from pxr import UsdGeom
+
+    UsdGeom.Xform.Define(stage, "/Run/House")
+    looks: dict[str, Any] = {}
+    for name, keep in (("Roof", roof.is_roof), ("Walls", ~roof.is_roof)):
+        if keep.any():
+            _define_part(stage, f"/Run/House/{name}", roof, np.flatnonzero(keep),
+                         looks)  # fmt: skip
+
+
+def _define_part(stage: Any, path: str, roof: Any, tris: np.ndarray, looks) -> Any:
+    """A mesh of the RoofMesh's triangles ``tris``, one bound GeomSubset per
+    surface among them."""
     from pxr import Sdf, Tf, UsdGeom, UsdShade, Vt
 
     from snowslide.roof.looks import RGB, WALL, material_look
 
-    mesh = UsdGeom.Mesh.Define(stage, "/Snow/Roof")
+    used, faces = np.unique(roof.faces[tris], return_inverse=True)
+    faces = faces.reshape(-1, 3).astype(np.int32)
+    mesh = UsdGeom.Mesh.Define(stage, path)
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-    v = np.asarray(roof.vertices, dtype=np.float32)
+    v = np.asarray(roof.vertices[used], dtype=np.float32)
     mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(v))
     mesh.CreateFaceVertexCountsAttr(
-        Vt.IntArray.FromNumpy(np.full(len(roof.faces), 3, dtype=np.int32))
+        Vt.IntArray.FromNumpy(np.full(len(faces), 3, dtype=np.int32))
     )
-    mesh.CreateFaceVertexIndicesAttr(
-        Vt.IntArray.FromNumpy(np.asarray(roof.faces, dtype=np.int32).ravel())
-    )
+    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(faces.ravel()))
     mesh.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.array([v.min(0), v.max(0)])))
-    mesh.CreateDoubleSidedAttr(True)  # walls and roof sheets seen from both sides
+    mesh.CreateDoubleSidedAttr(True)  # roof sheets and walls seen from both sides
     api = UsdGeom.PrimvarsAPI(mesh)
     for name in ("group", "face", "is_roof"):
-        values = np.asarray(getattr(roof, name), dtype=np.int32)
+        values = np.asarray(getattr(roof, name)[tris], dtype=np.int32)
         api.CreatePrimvar(
             name, Sdf.ValueTypeNames.IntArray, UsdGeom.Tokens.uniform
         ).Set(Vt.IntArray.FromNumpy(values))
     UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim())
-    looks: dict[str, Any] = {}
+    group = roof.group[tris]
     names: set[str] = set()
-    for g, (group, material) in enumerate(
+    for g, (surface, material) in enumerate(
         zip(roof.groups, roof.materials, strict=True)
     ):
-        faces = np.flatnonzero(roof.group == g).astype(np.int32)
-        if not len(faces):
+        mine = np.flatnonzero(group == g).astype(np.int32)
+        if not len(mine):
             continue
-        look = material_look(material) if roof.is_roof[faces].any() else WALL
+        look = material_look(material) if roof.is_roof[tris][mine].any() else WALL
         if look not in looks:
             looks[look] = _preview_material(stage, look, RGB[look], Sdf, UsdShade)
-        name = Tf.MakeValidIdentifier(group)
+        name = Tf.MakeValidIdentifier(surface)
         name = name if name not in names else f"{name}_{g}"  # distinct prims
         names.add(name)
         subset = UsdGeom.Subset.CreateGeomSubset(
             mesh, name, UsdGeom.Tokens.face,
-            Vt.IntArray.FromNumpy(faces), "materialBind", UsdGeom.Tokens.partition,
+            Vt.IntArray.FromNumpy(mine), "materialBind", UsdGeom.Tokens.partition,
         )  # fmt: skip
         subset.GetPrim().CreateAttribute(
             "snowslide:material", Sdf.ValueTypeNames.String
         ).Set(material)
         subset.GetPrim().CreateAttribute(
             "snowslide:surface", Sdf.ValueTypeNames.String
-        ).Set(group)
+        ).Set(surface)
         UsdShade.MaterialBindingAPI.Apply(subset.GetPrim()).Bind(looks[look])
     return mesh
 
 
-def _preview_material(stage, look: str, rgb, Sdf, UsdShade):
-    """A UsdPreviewSurface of one look's colour at ``/Snow/Looks/<look>``."""
-    material = UsdShade.Material.Define(stage, f"/Snow/Looks/{look}")
-    shader = UsdShade.Shader.Define(stage, f"/Snow/Looks/{look}/Surface")
+def _define_ground(stage: Any, lo: np.ndarray, hi: np.ndarray, kind: str) -> Any:
+    """``/Run/Ground``: one quad at z = 0 over the plan box ``lo``..``hi`` [m],
+    facing up."""
+    from pxr import Sdf, UsdGeom, UsdShade, Vt
+
+    (x0, y0), (x1, y1) = lo, hi
+    v = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]], np.float32)
+    mesh = UsdGeom.Mesh.Define(stage, "/Run/Ground")
+    mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+    mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+    mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(v))
+    mesh.CreateFaceVertexCountsAttr(Vt.IntArray([4]))
+    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray([0, 1, 2, 3]))  # +z by winding
+    mesh.CreateNormalsAttr(Vt.Vec3fArray([(0.0, 0.0, 1.0)]))
+    mesh.SetNormalsInterpolation(UsdGeom.Tokens.constant)
+    mesh.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.array([v.min(0), v.max(0)])))
+    rgb = GROUND_RGB.get(kind, GROUND_RGB["snow"])
+    look = _preview_material(stage, "Ground", rgb, Sdf, UsdShade, 0.8)
+    UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(look)
+    return mesh
+
+
+def _preview_material(stage, look: str, rgb, Sdf, UsdShade, roughness: float = 0.6):
+    """A UsdPreviewSurface of one look's colour at ``/Run/Looks/<look>``."""
+    material = UsdShade.Material.Define(stage, f"/Run/Looks/{look}")
+    shader = UsdShade.Shader.Define(stage, f"/Run/Looks/{look}/Surface")
     shader.CreateIdAttr("UsdPreviewSurface")
     shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(
         tuple(float(c) for c in rgb)
     )
-    shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(0.6)
+    shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(float(roughness))
     material.CreateSurfaceOutput().ConnectToSource(shader.ConnectableAPI(), "surface")
     return material
