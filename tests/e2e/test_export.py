@@ -12,6 +12,7 @@ import pytest
 
 from cli_helpers import TABLE2
 from snowslide.io import frame_paths, load_frame
+from snowslide.io.geometry import load_geometry
 
 TINY = [
     "--set",
@@ -49,6 +50,18 @@ def test_export_and_plot_a_real_run(tiny_run, cli):
     stage = Usd.Stage.Open(str(tiny_run / "snow.usdc"))
     points = UsdGeom.Points(stage.GetPrimAtPath("/Run/Snow/Particles"))
     assert points.GetPointsAttr().GetNumTimeSamples() == len(paths)
+    times = stage.GetPrimAtPath("/Run").GetCustomDataByKey("snowslide:frame_times")
+    np.testing.assert_array_equal(times, [load_frame(p)["t"] for p in paths])
+    assert (tiny_run / "snow.usdc").stat().st_mode & 0o044 == 0o044
+    roof = UsdGeom.Mesh(stage.GetPrimAtPath("/Run/House/Roof"))
+    v = np.array(roof.GetPointsAttr().Get())
+    tri = v[np.array(roof.GetFaceVertexIndicesAttr().Get()).reshape(-1, 3)]
+    up = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])[:, 2]
+    assert (up > 0).all()  # the built-in roof's triangles face up
+    geo = load_geometry(tiny_run)
+    walls = stage.GetPrimAtPath("/Run/House/Walls")
+    assert walls.IsValid() == (len(geo.wall_faces) > 0)
+    assert stage.GetPrimAtPath("/Run/Ground").IsValid()
     table = pd.read_parquet(tiny_run / "fragments.parquet")
     total = table.groupby("frame")["mass"].sum().to_numpy()
     np.testing.assert_allclose(total, last["mass"].sum(), rtol=1e-12)
