@@ -290,6 +290,8 @@ def test_usd_frame_times_as_data_and_float32_points(run_dir):
     want = [float(f["t"]) for f in frames]
     assert list(root.GetCustomDataByKey("snowslide:frame_times")) == want
     assert list(root.GetCustomDataByKey("snowslide:frame_codes")) == [0, 2, 4]
+    assert list(root.GetCustomData()["snowslide"]["frame_times"]) == want
+    assert stage.GetPrimAtPath("/Run/Looks").GetTypeName() == "Scope"
     t = root.GetAttribute("snowslide:t")
     assert [t.Get(c) for c in (0, 2, 4)] == want
     points = UsdGeom.Points(stage.GetPrimAtPath("/Run/Snow/Particles"))

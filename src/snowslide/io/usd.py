@@ -4,9 +4,11 @@ Stage layout (default prim ``/Run``, an Xform; every prim below can be
 deactivated or hidden on its own)::
 
     /Run                 Xform; ``snowslide:t`` [s] time-sampled: each
-                         frame's simulated time; customData
-                         ``snowslide:frame_times`` [s] and
-                         ``snowslide:frame_codes`` (the same, as arrays)
+                         frame's simulated time; customData ``snowslide``, a
+                         dictionary: ``frame_times`` [s] and ``frame_codes``
+                         (the same as arrays; GetCustomDataByKey
+                         ("snowslide:frame_times"))
+    /Run/Looks           Scope of the materials
     /Run/Snow            Xform
     /Run/Snow/Surface    UsdGeom.Mesh    points, faceVertexCounts/Indices,
                          normals, extent (topology varies per sample:
@@ -40,8 +42,9 @@ one frame apart in time codes: their simulated time is ``snowslide:t``. With
 ``--stride K`` samples sit on every K-th time code. ``metersPerUnit = 1``,
 ``upAxis = Z`` (DESIGN §1). Points, velocities and primvars are float32
 (``point3f[]``: about 1e-7 relative precision); widths and primvars are
-written only at the frames where they change (USD holds a value until its
-next sample), so a run's file holds little more than its positions.
+sampled only at the frames where they change (USD holds a value until its
+next sample): fewer samples to read, though no smaller a file (the crate
+format already stores an array repeated unchanged once).
 """
 
 from __future__ import annotations
@@ -103,6 +106,7 @@ class UsdWriter:
         stage.SetFramesPerSecond(fps)
         self.root = root = UsdGeom.Xform.Define(stage, "/Run")
         stage.SetDefaultPrim(root.GetPrim())
+        UsdGeom.Scope.Define(stage, "/Run/Looks")
         UsdGeom.Xform.Define(stage, "/Run/Snow")
         snow = _preview_material(stage, "Snow", SNOW_RGB, Sdf, UsdShade,
                                  SNOW_ROUGHNESS)  # fmt: skip
@@ -210,9 +214,9 @@ class UsdWriter:
             self.stage.SetStartTimeCode(float(self.codes[0]))
             self.stage.SetEndTimeCode(float(self.codes[-1]))
         prim = self.root.GetPrim()
-        prim.SetCustomDataByKey(
-            "snowslide:frame_times", Vt.DoubleArray(self.times)
-        )  # [s] simulated time of each sampled frame, in time-code order
+        # customData["snowslide"]: the simulated time [s] of each sampled
+        # frame and its time code, in time-code order
+        prim.SetCustomDataByKey("snowslide:frame_times", Vt.DoubleArray(self.times))
         prim.SetCustomDataByKey("snowslide:frame_codes", Vt.IntArray(self.codes))
         if np.isfinite(self._lo).all():
             _define_ground(self.stage, self._lo - GROUND_MARGIN,
