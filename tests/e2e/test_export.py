@@ -60,7 +60,9 @@ def test_export_and_plot_a_real_run(tiny_run, cli):
     assert (up > 0).all()  # the built-in roof's triangles face up
     geo = load_geometry(tiny_run)
     walls = stage.GetPrimAtPath("/Run/House/Walls")
-    assert walls.IsValid() == (len(geo.wall_faces) > 0)
+    assert len(geo.wall_faces) > 0 and walls.IsValid()  # the house (roof.walls)
+    v = np.array(UsdGeom.Mesh(walls).GetPointsAttr().Get())
+    assert v[:, 2].min() <= 0.0 < v[:, 2].max()  # from its footing up
     assert stage.GetPrimAtPath("/Run/Ground").IsValid()
     table = pd.read_parquet(tiny_run / "fragments.parquet")
     total = table.groupby("frame")["mass"].sum().to_numpy()
