@@ -85,6 +85,7 @@ def _from_scenario(toml: Path) -> RoofGeometry:
             float(roof["width"]),
             float(roof["eave_height"]),
             overhang=float(roof["overhang"]) if roof.get("walls", False) else None,
+            material=str(roof.get("material", "roof")),
         )
     except FileNotFoundError:
         raise RunFolderError(

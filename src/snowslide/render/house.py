@@ -17,7 +17,7 @@ import numpy as np
 from snowslide.io.roof_mesh import welded
 from snowslide.render.camera import house_box
 from snowslide.roof.faces import RoofGeometry
-from snowslide.roof.looks import triangle_looks
+from snowslide.roof.looks import LOOKS, triangle_looks
 
 ROOF_THICKNESS = 0.04  # [m] roof deck drawn under each face
 WALL_INSET = 0.18  # fraction of the face length the walls stand back from the eave
@@ -91,9 +91,12 @@ def house_text(roof: RoofGeometry) -> str:
     out = []
     for f in roof.roof_faces:
         w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS
+        look = builtin_look(roof, int(f))
+        if look in LOOK_TEXTURES and f == roof.roof_faces[0]:
+            out.append(f"#declare {look} = texture {{\n  {LOOK_TEXTURES[look]}\n}}\n")
         out.append(
             f"box {{ <0, 0, {-t:.6g}>, <{w:.6g}, {length:.6g}, -0.001> "
-            f"texture {{ RoofMetal }} {_face_matrix(roof, f)} }}\n"
+            f"texture {{ {look} }} {_face_matrix(roof, f)} }}\n"
             f"box {{ <-0.005, -0.004, {-2.5 * t:.6g}>, <{w + 0.005:.6g}, 0.02, "
             f"{-t:.6g}> texture {{ Fascia }} {_face_matrix(roof, f)} }}\n"
         )
@@ -109,6 +112,14 @@ def house_text(roof: RoofGeometry) -> str:
         "  texture { Wall }\n}\n"
     )
     return "".join(out)
+
+
+def builtin_look(roof: RoofGeometry, face: int) -> str:
+    """The look of a built-in roof face: its material's (roof.looks), metal
+    for a name the looks do not know (a run from before the built-in roofs
+    named their material)."""
+    material = str(roof.group_material[roof.face_group[face]]).lower()
+    return LOOKS.get(material, "RoofMetal")
 
 
 def body_box(roof: RoofGeometry) -> tuple[np.ndarray, np.ndarray]:

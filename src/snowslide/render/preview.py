@@ -13,8 +13,9 @@ from numpy.typing import NDArray
 
 from snowslide.io.frames import write_atomic
 from snowslide.render.camera import Camera
-from snowslide.render.house import body_box
+from snowslide.render.house import body_box, builtin_look
 from snowslide.roof.faces import RoofGeometry
+from snowslide.roof.looks import RGB
 from snowslide.surface import Mesh
 
 SUN = np.array([14.0, 18.0, 22.0]) / np.linalg.norm([14.0, 18.0, 22.0])
@@ -43,7 +44,7 @@ def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
     painter's sort by depth holds near the snow, each as a quad whose last
     corner repeats the third."""
     if roof.is_mesh:
-        from snowslide.roof.looks import RGB, triangle_looks
+        from snowslide.roof.looks import triangle_looks
 
         tri, looks = _pieces(roof.tri, triangle_looks(roof))
         quads = np.concatenate([tri, tri[:, 2:]], axis=1)
@@ -68,7 +69,7 @@ def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
         o, a, b = roof.origin[f], roof.across[f], roof.up[f]
         w, length = roof.width[f], roof.length[f]
         quad = np.array([o, o + w * a, o + w * a + length * b, o + length * b])
-        polys.append((quad, ROOF))
+        polys.append((quad, RGB.get(builtin_look(roof, int(f)), ROOF)))
     return polys
 
 

@@ -311,8 +311,10 @@ def planar_roof(
     width: float,
     eave_height: float,
     overhang: float | None = None,
+    material: str = "roof",
 ) -> RoofGeometry:
-    """The faces of a ``"shed"`` (one face) or ``"gable"`` (two) roof, and with
+    """The faces of a ``"shed"`` (one face) or ``"gable"`` (two) roof, of
+    ``material`` (``group_material``: how readers draw it), and with
     ``overhang`` [m] the walls of the house under it (:func:`house_walls`)."""
     th = math.radians(pitch_deg)
     c, s = math.cos(th), math.sin(th)
@@ -334,7 +336,7 @@ def planar_roof(
         "width": np.full(nf, width),
     }
     if overhang is None:
-        return RoofGeometry(**faces)
+        return RoofGeometry(**faces, group_material=np.array([material] * nf))
     walls = house_walls(shape, th, length, width, h, float(overhang))
     nw = len(walls["origin"])
     groups = [f"face{f}" for f in range(nf)] + [f"wall{w}" for w in range(nw)]
@@ -342,7 +344,7 @@ def planar_roof(
         **{k: np.concatenate([v, walls[k]]) for k, v in faces.items()},
         face_is_roof=np.array([True] * nf + [False] * nw),
         groups=np.array(groups, dtype=np.str_),
-        group_material=np.array(["roof"] * nf + ["wall"] * nw, dtype=np.str_),
+        group_material=np.array([material] * nf + ["wall"] * nw, dtype=np.str_),
     )
 
 

@@ -13,7 +13,7 @@ def build_roof(roof: Roof) -> RoofGeometry:
     try:
         return planar_roof(
             roof.shape, roof.pitch_deg, roof.length, roof.width, roof.eave_height,
-            overhang=roof.overhang if roof.walls else None,
+            overhang=roof.overhang if roof.walls else None, material=roof.material,
         )  # fmt: skip
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
