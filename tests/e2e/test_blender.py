@@ -1,9 +1,10 @@
 """Blender opens a run's USD (issue 34 item 6): ``bpy`` (Blender as a Python
 module, ``pip install bpy``, Python 3.11 only, several hundred MB: not a
-dependency) imports ``snowslide export DIR --format usd`` of a small real
-run, the way an artist would, and finds the animation, the snow's closed
-mesh where the particles are, z up, the looks, and renders a frame with
-Cycles. Opt-in: ``pytest -m blender tests/e2e/test_blender.py``."""
+dependency) imports ``snowslide export DIR --format usd,obj`` of a small
+real run, the way an artist would, and finds the animation, the snow's
+closed mesh where the particles are, z up, the looks, and renders a frame
+with Cycles; and the OBJ sequence and the house's OBJ, z up. Opt-in:
+``pytest -m blender tests/e2e/test_blender.py``."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import pytest
 
 from snowslide.io import frame_paths, load_frame
 from snowslide.io.usd import GROUND_RGB, SNOW_RGB
+from snowslide.roof.looks import RGB, material_look
 from snowslide.surface import CHUNK_BULGE, default_voxel_size
 
 pytestmark = [pytest.mark.blender, pytest.mark.slow]
@@ -57,7 +59,7 @@ def exported(tmp_path_factory, cli) -> Path:
     sets = [a for k, v in SCENE.items() for a in ("--set", f"{k}={v}")]
     done = cli("run", empty, "--out", out, *sets, "--quiet")
     assert done.returncode == 0, done.stderr
-    done = cli("export", out, "--format", "usd", "--quiet")
+    done = cli("export", out, "--format", "usd,obj", "--quiet")
     assert done.returncode == 0, done.stderr
     return out
 
@@ -126,11 +128,8 @@ def test_blender_imports_the_runs_usd_and_renders_it(bpy, exported, tmp_path):
         scene.frame_set(code)
         x = load_frame(path)["x"]
         v = _world_vertices(surface, bpy)
-        lo, hi = v.min(axis=0), v.max(axis=0)
-        reach = CHUNK_BULGE * R + default_voxel_size(np.full(1, R))
-        assert (lo <= x.min(axis=0)).all() and (hi >= x.max(axis=0)).all(), code
-        assert (lo >= x.min(axis=0) - reach).all(), code
-        assert (hi <= x.max(axis=0) + reach).all(), code
+        lo = v.min(axis=0)
+        assert _holds_particles(v, x), code
         assert _closed(surface, bpy), code
         lows.append(lo)
     assert lows[0][2] > EAVE - R  # the pack at first on the roof, above the eave
@@ -173,6 +172,49 @@ def test_blender_imports_the_runs_usd_and_renders_it(bpy, exported, tmp_path):
         bpy.context.evaluated_depsgraph_get()
     )
     assert len(particles.data.points) == len(load_frame(paths[-1])["x"])
+
+
+def _holds_particles(v: np.ndarray, x: np.ndarray) -> bool:
+    """The surface's box ``v`` holds the centres ``x``, reaching at most a
+    chunk's bulge (CHUNK_BULGE r) and a voxel beyond them."""
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    reach = CHUNK_BULGE * R + default_voxel_size(np.full(1, R))
+    return bool(
+        (lo <= x.min(axis=0)).all() and (hi >= x.max(axis=0)).all()
+        and (lo >= x.min(axis=0) - reach).all()
+        and (hi <= x.max(axis=0) + reach).all()
+    )  # fmt: skip
+
+
+def test_blender_imports_the_obj_sequence_z_up(bpy, exported):
+    """Each ``obj/snow_NNNN.obj`` (file n = run frame n - 1), imported with
+    Forward Y, Up Z as docs/exports.md says, is a closed mesh whose box holds
+    that frame's particles; ``roof/roof.obj`` brings its surfaces' looks from
+    ``roof.mtl`` (Kd: the looks' linear RGB, 4 decimals)."""
+    paths = frame_paths(exported)
+    files = sorted((exported / "obj").glob("snow_*.obj"))
+    assert len(files) == len(paths)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    for n, (obj, path) in enumerate(zip(files, paths, strict=True)):
+        assert obj.name == f"snow_{n + 1:04d}.obj"
+        done = bpy.ops.wm.obj_import(filepath=str(obj), forward_axis="Y", up_axis="Z")
+        assert done == {"FINISHED"}
+        (mesh,) = bpy.context.selected_objects
+        assert _holds_particles(_world_vertices(mesh, bpy), load_frame(path)["x"])
+        assert _closed(mesh, bpy), obj.name
+        bpy.data.objects.remove(mesh)
+    done = bpy.ops.wm.obj_import(
+        filepath=str(exported / "roof" / "roof.obj"), forward_axis="Y", up_axis="Z"
+    )
+    assert done == {"FINISHED"}
+    (roof,) = bpy.context.selected_objects
+    names = {m.name for m in roof.data.materials}
+    assert names == {"metal", "wall"}  # the gable's metal faces, its walls
+    for m in roof.data.materials:
+        rgb = RGB[material_look(m.name)]
+        assert _base_color(m) == pytest.approx(rgb, abs=5e-5), m.name
+    z = _world_vertices(roof, bpy)[:, 2]
+    assert z.min() <= 0.0 and z.max() > EAVE  # z up: footing to the ridge
 
 
 def _render(bpy, scene, code: int, png: Path) -> Path:
