@@ -195,3 +195,24 @@ def _distance_to_face(roof, f, x):
     a = np.clip(loc[:, 0], 0.0, roof.width[f])
     s = np.clip(loc[:, 1], 0.0, roof.length[f])
     return np.linalg.norm(loc - np.column_stack([a, s, np.zeros(len(x))]), axis=1)
+
+
+@pytest.mark.parametrize(("material", "look"), [("metal", "RoofMetal"),
+                                                 ("asphalt_shingle", "RoofShingle"),
+                                                 ("roof", "RoofMetal")])  # fmt: skip
+def test_a_built_in_roof_is_drawn_in_its_material(material, look):
+    """The geometry names the built-in roof's material, so the render, the
+    preview and the exports draw a shingle roof as shingles; a run from
+    before it was named ("roof") keeps the metal it was drawn in."""
+    from snowslide.render.house import house_text
+
+    roof = planar_roof("gable", PITCH, LENGTH, WIDTH, EAVE, overhang=OVER,
+                       material=material)  # fmt: skip
+    assert list(roof.group_material[roof.roof_faces]) == [material] * 2
+    text = house_text(roof)
+    assert text.count(f"texture {{ {look} }}") == 2
+    if look != "RoofMetal":  # the scene declares RoofMetal; others here, once
+        assert text.count(f"#declare {look} =") == 1
+    overrides = {} if material == "roof" else {"roof.material": material}
+    built = build_scene(Scenario().with_overrides(overrides)).model.roof
+    assert built.group_material[0] == ("metal" if material == "roof" else material)
