@@ -353,6 +353,27 @@ def test_mesh_sequence_is_one_based_and_matches_the_mesh(run_dir, fmt):
     assert [f["frame"] for f in info["files"]] == [0, 2, 4]
 
 
+def test_obj_frames_take_the_snow_material(run_dir):
+    """Each OBJ frame names snow.mtl and uses its snow material on every face;
+    the material is the USD export's snow look, and trimesh reads it back."""
+    from snowslide.io.usd import SNOW_RGB
+
+    export(run_dir, ["obj"], mesher=sphere_mesher)
+    folder = run_dir / "obj"
+    mtl = (folder / "snow.mtl").read_text()
+    kd = next(line for line in mtl.splitlines() if line.startswith("Kd "))
+    assert "newmtl snow" in mtl
+    np.testing.assert_allclose([float(v) for v in kd.split()[1:]], SNOW_RGB, atol=1e-4)
+    for path in sorted(folder.glob("snow_*.obj")):
+        lines = path.read_text().splitlines()
+        first_face = next(i for i, line in enumerate(lines) if line.startswith("f "))
+        assert "mtllib snow.mtl" in lines[:first_face]
+        assert "usemtl snow" in lines[:first_face]
+        got = trimesh.load(path, process=False)
+        colour = np.asarray(got.visual.material.main_color[:3]) / 255.0
+        np.testing.assert_allclose(colour, SNOW_RGB, atol=0.01)
+
+
 def test_reexport_removes_stale_sequence_files(run_dir):
     export(run_dir, ["ply"], mesher=sphere_mesher)
     export(run_dir, ["ply"], stride=3, mesher=sphere_mesher)

@@ -76,10 +76,21 @@ def ply_bytes(
     return "\n".join(header).encode("ascii") + vert.tobytes() + face.tobytes()
 
 
-def obj_text(mesh: Any, comment: str = "snowslide snow surface, metres, z up") -> str:
-    """A Wavefront OBJ of ``mesh``: ``v``, ``vn`` (if normals) and ``f`` lines."""
+def obj_text(
+    mesh: Any,
+    comment: str = "snowslide snow surface, metres, z up",
+    material: str | None = None,
+) -> str:
+    """A Wavefront OBJ of ``mesh``: ``v``, ``vn`` (if normals) and ``f`` lines;
+    with ``material``, its faces take that material of ``<material>.mtl``
+    beside the file (``mtllib``, ``usemtl``)."""
     vertices, faces, normals = _arrays(mesh)
-    parts = [f"# {comment}\n", _lines("v %.9g %.9g %.9g\n", vertices)]
+    parts = [f"# {comment}\n"]
+    if material:
+        parts.append(f"mtllib {material}.mtl\n")
+    parts.append(_lines("v %.9g %.9g %.9g\n", vertices))
+    if material:
+        parts.append(f"usemtl {material}\n")
     one = faces + 1  # OBJ indices start at 1
     if normals is not None:
         parts.append(_lines("vn %.6g %.6g %.6g\n", normals))
@@ -100,10 +111,29 @@ def write_ply(mesh: Any, path: str | Path) -> Path:
     return Path(path)
 
 
-def write_obj(mesh: Any, path: str | Path) -> Path:
-    text = obj_text(mesh)
+def write_obj(mesh: Any, path: str | Path, material: str | None = None) -> Path:
+    text = obj_text(mesh, material=material)
     write_atomic(path, lambda fh: fh.write(text), binary=False)
     return Path(path)
+
+
+SNOW_MATERIAL = "snow"  # the snow sequence's OBJ material (DIR/obj/snow.mtl)
+
+
+def write_snow_mtl(folder: str | Path) -> Path:
+    """``snow.mtl`` in ``folder``: the snow surface's look, as the USD export's
+    snow material (diffuse ``io.usd.SNOW_RGB``, a little sheen)."""
+    from snowslide.io.usd import SNOW_RGB
+
+    r, g, b = SNOW_RGB
+    text = (
+        "# snowslide snow material (as the USD export's)\n"
+        f"newmtl {SNOW_MATERIAL}\nKd {r:.4f} {g:.4f} {b:.4f}\n"
+        "Ks 0.0400 0.0400 0.0400\nNs 20\nd 1\nillum 2\n"
+    )
+    path = Path(folder) / f"{SNOW_MATERIAL}.mtl"
+    write_atomic(path, lambda fh: fh.write(text), binary=False)
+    return path
 
 
 class MeshSequenceWriter:
@@ -124,13 +154,17 @@ class MeshSequenceWriter:
         self.dir.mkdir(parents=True, exist_ok=True)
         for old in self.dir.glob(f"{SEQUENCE_PREFIX}*.{fmt}"):
             old.unlink()  # a shorter re-export must not leave stale frames
+        if fmt == "obj":  # the frames' faces take its snow material
+            write_snow_mtl(self.dir)
         self.files: list[dict[str, Any]] = []
 
     def add(self, index: int, frame: dict[str, np.ndarray], mesh: Any) -> None:
         number = len(self.files) + 1
         name = sequence_name(number, self.fmt)
-        write = write_ply if self.fmt == "ply" else write_obj
-        write(mesh, self.dir / name)
+        if self.fmt == "ply":
+            write_ply(mesh, self.dir / name)
+        else:
+            write_obj(mesh, self.dir / name, material=SNOW_MATERIAL)
         self.files.append(
             {"file": name, "number": number, "frame": index, "t": float(frame["t"])}
         )
