@@ -89,11 +89,11 @@ def house_text(roof: RoofGeometry) -> str:
     if roof.is_mesh:
         return mesh_house_text(roof)
     out = []
+    look = builtin_look(roof, int(roof.roof_faces[0]))  # one material a roof
+    if look in LOOK_TEXTURES:  # the scene declares RoofMetal
+        out.append(f"#declare {look} = texture {{\n  {LOOK_TEXTURES[look]}\n}}\n")
     for f in roof.roof_faces:
         w, length, t = roof.width[f], roof.length[f], ROOF_THICKNESS
-        look = builtin_look(roof, int(f))
-        if look in LOOK_TEXTURES and f == roof.roof_faces[0]:
-            out.append(f"#declare {look} = texture {{\n  {LOOK_TEXTURES[look]}\n}}\n")
         out.append(
             f"box {{ <0, 0, {-t:.6g}>, <{w:.6g}, {length:.6g}, -0.001> "
             f"texture {{ {look} }} {_face_matrix(roof, f)} }}\n"

@@ -21,7 +21,7 @@ from snowslide.surface import Mesh
 SUN = np.array([14.0, 18.0, 22.0]) / np.linalg.norm([14.0, 18.0, 22.0])
 # linear colours, as in the POV-Ray scene; displayed through the sRGB gamma
 SKY_TOP, SKY_LOW = (0.3, 0.47, 0.8), (0.7, 0.78, 0.88)
-SNOW, ROOF = (0.94, 0.96, 1.0), (0.16, 0.19, 0.22)
+SNOW = (0.94, 0.96, 1.0)
 WALL, GROUND = (0.48, 0.31, 0.19), (0.28, 0.27, 0.25)
 GAMMA = 1.0 / 2.2
 PIECE = 0.6  # [m] longest edge of a mesh house's pieces in the preview
@@ -69,7 +69,7 @@ def static_polygons(roof: RoofGeometry) -> list[tuple[NDArray, tuple]]:
         o, a, b = roof.origin[f], roof.across[f], roof.up[f]
         w, length = roof.width[f], roof.length[f]
         quad = np.array([o, o + w * a, o + w * a + length * b, o + length * b])
-        polys.append((quad, RGB.get(builtin_look(roof, int(f)), ROOF)))
+        polys.append((quad, RGB[builtin_look(roof, int(f))]))
     return polys
 
 

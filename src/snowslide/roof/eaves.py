@@ -127,7 +127,7 @@ def wall_setbacks(roof: RoofGeometry, lines: Eaves) -> NDArray[np.float64]:
         if level < UPRIGHT:
             continue
         nxy = n[:2] / level
-        pts = _face_points(roof, int(w))
+        pts = roof.face_points(int(w))
         for e in range(len(lines)):
             if nxy @ lines.outward[e] < FACING or pts[:, 2].min() >= lines.height[e]:
                 continue
@@ -142,14 +142,6 @@ def wall_setbacks(roof: RoofGeometry, lines: Eaves) -> NDArray[np.float64]:
             if not back >= out[e]:  # NaN: none yet
                 out[e] = max(back, 0.0)
     return out
-
-
-def _face_points(roof: RoofGeometry, face: int) -> NDArray[np.float64]:
-    """(M, 3) corners of a face: a built-in face's four, a mesh face's
-    triangles' corners."""
-    if roof.is_mesh:
-        return roof.tri[roof.tri_face == face].reshape(-1, 3)
-    return roof.corners(face)
 
 
 def _owners(roof: RoofGeometry, seg: NDArray[np.float64]) -> NDArray[np.int64]:

@@ -167,6 +167,13 @@ class RoofGeometry:
         w, length = self.width[face], self.length[face]
         return np.array([o, o + w * a, o + w * a + length * u, o + length * u])
 
+    def face_points(self, face: int) -> NDArray[np.float64]:
+        """(M, 3) corners of a face [m]: a built-in face's four, a mesh
+        face's triangles' corners."""
+        if self.is_mesh:
+            return self.tri[self.tri_face == face].reshape(-1, 3)
+        return self.corners(face)
+
     def outlines(self) -> list[NDArray[np.float64]]:
         """(5, 2) closed x-y outline of each face (plan view); a mesh: (4, 2)
         of each roof triangle."""
@@ -187,8 +194,7 @@ class RoofGeometry:
             n = self.normal[f]
             if math.hypot(n[0], n[1]) < 0.9:  # not upright (within 25 deg)
                 continue
-            pts = (self.tri[self.tri_face == f].reshape(-1, 3) if self.is_mesh
-                   else self.corners(int(f)))  # fmt: skip
+            pts = self.face_points(int(f))
             low = pts[pts[:, 2] <= pts[:, 2].min() + WALL_FOOT, :2]
             along = np.array([-n[1], n[0]]) / math.hypot(n[0], n[1])
             s = low @ along
