@@ -128,20 +128,23 @@ class RoofInfo:
         if self.is_mesh:
             throw, k = self.eave_lines.throw(np.column_stack([x, y]))
             return throw + back[k]
-        y = np.asarray(y, dtype=float)
-        setback = np.full(y.shape, back[0])
-        for (_, direction), b in zip(self.eaves[1:], back[1:], strict=True):
-            setback = np.where((y - self.ridge_y) * direction > 0.0, b, setback)
-        return self.throw(y) + setback
+        return self.throw(y) + back[self._eave_of(y)]
 
     def throw(self, y: np.ndarray) -> np.ndarray:
         """Distance beyond the eave on the point's side of the ridge [m]."""
         y = np.asarray(y, dtype=float)
-        out = y - self.eaves[0][0]
-        for y_eave, direction in self.eaves[1:]:
-            side = (y - self.ridge_y) * direction > 0.0
-            out = np.where(side, (y - y_eave) * direction, out)
-        return out
+        k = self._eave_of(y)
+        y_eave, direction = (np.array(v) for v in zip(*self.eaves, strict=True))
+        return (y - y_eave[k]) * direction[k]
+
+    def _eave_of(self, y: np.ndarray) -> np.ndarray:
+        """Index into ``eaves`` of the eave on each point's side of the ridge
+        (a built-in roof; the first eave's where no other's side holds it)."""
+        y = np.asarray(y, dtype=float)
+        k = np.zeros(y.shape, dtype=np.int64)
+        for e, (_, direction) in enumerate(self.eaves[1:], start=1):
+            k = np.where((y - self.ridge_y) * direction > 0.0, e, k)
+        return k
 
 
 def point_mass_reach(
