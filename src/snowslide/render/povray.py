@@ -9,7 +9,6 @@ so POV-Ray runs inside ``DIR/render`` with plain file names.
 
 from __future__ import annotations
 
-import io
 import os
 import shutil
 import subprocess
@@ -188,10 +187,17 @@ def scene_text(
 
 
 def _rows(array: np.ndarray, fmt: str) -> str:
-    """Rows as POV-Ray vectors ``<a,b,c>``, comma separated."""
-    buf = io.StringIO()
-    np.savetxt(buf, array, fmt=f"<{fmt},{fmt},{fmt}>", newline=",\n")
-    return buf.getvalue()[:-2]  # no comma after the last row
+    """Rows as POV-Ray vectors ``<a,b,c>``, comma separated (one ``%`` over
+    the whole array: numpy.savetxt formats row by row in Python, a third of
+    a frame's time for a house's meshes)."""
+    return _formatted(array, f"<{fmt},{fmt},{fmt}>")
+
+
+def _formatted(array: np.ndarray, row: str) -> str:
+    """``row % tuple(each row of array)``, joined by ",\n"."""
+    if len(array) == 0:
+        return ""
+    return ",\n".join([row] * len(array)) % tuple(array.ravel().tolist())
 
 
 def mesh2_text(
@@ -219,11 +225,10 @@ def mesh2_text(
         )
     scale, values = vertex_colour
     level = scale.levels(values)[f]  # (F, 3) texture index of each corner
-    buf = io.StringIO()
-    np.savetxt(buf, np.hstack([f, level]), fmt="<%d,%d,%d>,%d,%d,%d", newline=",\n")
+    rows = _formatted(np.hstack([f, level]), "<%d,%d,%d>,%d,%d,%d")
     return (
         head + texture_list_text(scale, f"{texture}Matte")
-        + f" face_indices {{ {len(f)},\n{buf.getvalue()[:-2]}\n }}\n"
+        + f" face_indices {{ {len(f)},\n{rows}\n }}\n"
         f" texture {{ {texture} }}\n}}\n"
     )  # fmt: skip
 
