@@ -70,6 +70,11 @@ class State:
     snow_mass     : (N,)   float64  [kg] ice and water the particle holds
                                     (the mechanics keep the Model's mass)
     roof_water    : (N,)   float64  [kg] meltwater at its roof interface
+    contact_c     : (N,)   float64  [degC] the temperature at its roof
+                                    contact: a base particle's profile's
+                                    boundary, another's mean (simulate.thermal;
+                                    its interface's state and freeze strength
+                                    follow it)
     refrozen      : (N,)   float64  [-] share of the mass that is refrozen melt
     water_totals  : (4,)   float64  heat in [J], runoff [kg], runoff heat [J],
                                     melt [kg] since the start
@@ -110,6 +115,7 @@ class State:
     heat_side: NDArray[np.int8]
     snow_mass: NDArray[np.float64]
     roof_water: NDArray[np.float64]
+    contact_c: NDArray[np.float64]
     refrozen: NDArray[np.float64]
     water_totals: NDArray[np.float64]
     guard_intact: NDArray[np.bool_]
@@ -175,6 +181,7 @@ class State:
             heat_side=np.zeros(n, dtype=np.int8),
             snow_mass=np.zeros(n),
             roof_water=np.zeros(n),
+            contact_c=np.zeros(n),
             refrozen=np.zeros(n),
             water_totals=np.zeros(4),
             guard_intact=np.ones(n_guards, dtype=np.bool_),
@@ -197,13 +204,18 @@ class State:
         older than the fragments' rebuild test (no ``nl_group``) gets none:
         the global test, with which its lists were built; one older than the
         bonds' softening (no ``damage``), undamaged bonds: it ran the brittle
-        law, which never damages them."""
+        law, which never damages them; one older than the contact temperature
+        (no ``contact_c``), the particles' temperatures, which its interfaces
+        followed."""
         for name, current in self.arrays().items():
             if name in NO_GROUPS and name not in arrays:
                 setattr(self, name, NO_GROUPS[name].copy())
                 continue
             if name in NO_PROFILE and name not in arrays:
                 current[...] = 0
+                continue
+            if name == "contact_c" and name not in arrays:  # the mean's, then
+                current[...] = arrays["temperature"]
                 continue
             if name == "damage" and name not in arrays:
                 current[...] = 0.0

@@ -99,11 +99,13 @@ def test_a_released_block_accelerates_as_a_body_on_the_wet_roof(warm_run):
 # inside: its base follows the outside air through the sheet), snow at -3 C
 # under air warming from -6 C to +4 C over 5 h and then holding. The pitch and
 # face are what the ridge can hold: its bonds' tensile break forces (750 N
-# summed at the start, carried unevenly) against a face whose wet pull
-# beyond mu_wet and wet_strength is about 200 N; at 40 degrees on a 2 m
-# face (700 N against 380 N) they break within 2 min of the base letting go.
-# eave_gap 0.08 m lays the two packs close enough at the ridge to bond (53
-# bonds cross it; at 0.10 m none do)
+# summed at the start, carried unevenly) against face 0's wet pull beyond
+# mu_wet and wet_strength, about 250 N at 20 degrees. At 22 degrees the same
+# pack has half the bonds across its ridge (27: the two lattices meet
+# otherwise) against a pull of about 300 N, and they break within minutes of
+# face 0's base going wet (STEEP). eave_gap 0.08 m lays the two packs close
+# enough at the ridge to bond (53 bonds cross it at 20 degrees; at 0.10 m none
+# do)
 FACE, PITCH = 1.5, 20.0
 GABLE = {
     "roof.shape": "gable", "roof.length": FACE, "roof.width": 1.0,
@@ -118,12 +120,14 @@ GABLE = {
     "simulation.duration": 12 * 3600.0, "simulation.threads": 1,
     "output.frame_interval": 0.05, "output.slow_frame_interval": 60.0,
 }  # fmt: skip
+STEEP_PITCH = 22.0
+STEEP = {**GABLE, "roof.pitch_deg": STEEP_PITCH, "simulation.duration": 3600.0}
 # face 0's pack alone on the same roof and weather (no snow on face 1, so no
 # ridge): 15 rows, the most that stop short of the ridge (the gable's face 0
 # is cut from 18 at it)
 FACE0_ALONE = {
     **GABLE, "snowpack.faces": "first", "snowpack.ny": 15,
-    "simulation.duration": 8 * 3600.0,
+    "simulation.duration": 2 * 3600.0,
 }  # fmt: skip
 
 
@@ -155,23 +159,25 @@ def _ridge_gauge(record):
 
 @pytest.fixture(scope="module")
 def gable_runs(tmp_path_factory):
-    """The gable (with its ridge gauge's record) and face 0 alone."""
+    """The gable (with its ridge gauge's record), face 0 alone, and the
+    steeper gable whose ridge gives."""
     root = tmp_path_factory.mktemp("ridge")
     record: list[tuple[float, float]] = []
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(Engine, "frame", _ridge_gauge(record))
         run(Scenario().with_overrides(GABLE), out=root / "gable", progress=False)
     run(Scenario().with_overrides(FACE0_ALONE), out=root / "alone", progress=False)
-    return root / "gable", root / "alone", np.array(record)
+    run(Scenario().with_overrides(STEEP), out=root / "steep", progress=False)
+    return root / "gable", root / "alone", np.array(record), root / "steep"
 
 
-def _ridge_history(run_dir):
+def _ridge_history(run_dir, pitch: float = PITCH):
     """(face 1 mask, ridge-bond mask, [(t, ridge bonds intact, face 0 on the
     roof, face 1 on the roof)]) of a gable run, face 1 being the snow past the
     ridge's vertical plane at t = 0."""
     frames = frame_paths(run_dir)
     x0 = load_frame(frames[0])["x"]
-    face1 = x0[:, 1] < -FACE * np.cos(np.radians(PITCH))
+    face1 = x0[:, 1] < -FACE * np.cos(np.radians(pitch))
     with np.load(run_dir / "bonds.npz") as b:
         ridge = face1[b["bond_i"]] != face1[b["bond_j"]]
     rows = []
@@ -183,16 +189,16 @@ def _ridge_history(run_dir):
     return face1, ridge, rows
 
 
-def test_c_the_ridge_holds_the_wet_face_until_its_bonds_break(gable_runs):
+def test_c_the_ridge_holds_the_wet_face(gable_runs):
     """(c) Face 0 goes wet first (its base holds water within 10 min, while
-    every particle of face 1 is below 0 C); nothing leaves the roof while the
-    ridge's bonds all hold; the snow lets go when they break, after the air
-    has warmed above 0 C (meltwater weakens them: the wet-snow factor), and
-    face 0 goes as one piece cut at the ridge. Face 0 alone on the same roof
-    lets go hours earlier: the ridge held it (measured 4.1 h alone against
-    9.4 h bonded; the test asks for 2 h more, room for thaw changes that
-    move both)."""
-    gable, alone, _ = gable_runs
+    every particle of face 1 is below 0 C), and its wet pull is more than
+    its base holds; the ridge's bonds hold it: nothing leaves the roof and
+    no ridge bond breaks in 12 h, through the air's passing 0 C. Face 0 alone
+    on the same roof lets go within half an hour of its base going wet
+    (measured 4 min). The 12 h are the run's; melt weakens the ridge's bonds
+    slowly (wet-snow factor): the first 15 of 53 broke at 22.8 h in a 30 h
+    run."""
+    gable, alone, _, _ = gable_runs
     summary = load_summary(gable)
     assert summary["timeline"][0]["fragments"] == 1  # one pack over the ridge
     face1, ridge, rows = _ridge_history(gable)
@@ -201,41 +207,51 @@ def test_c_the_ridge_holds_the_wet_face_until_its_bonds_break(gable_runs):
     assert wet <= 600.0
     at_wet = next(p for p in frame_paths(gable) if float(load_frame(p)["t"]) >= wet)
     assert load_frame(at_wet)["temperature"][face1].max() < 0.0
-    release = min(r["t"] for r in summary["releases"])
-    assert _off_at(summary, release - 1.0) == 0.0
-    first_break = next(t for t, k, _, _ in rows if k < ridge.sum())
-    air = {e["t"]: e["air_c"] for e in summary["timeline"]}
-    assert air[first_break] > 0.0  # the bonds gave to the thaw, not at once
-    assert first_break <= release
-    # at the release the ridge is gone and face 0 slides off whole
-    t, k, on0, _ = next(r for r in rows if r[0] >= release + 60.0)
-    assert k == 0 and on0 <= 0.1
-    sizes = sorted(r["particles"] for r in summary["releases"] if r["t"] == release)
-    assert int((~face1).sum()) in sizes  # all of face 0, cut at the ridge
+    assert not summary["releases"]
+    assert all(k == ridge.sum() and on0 == 1.0 and on1 == 1.0
+               for _, k, on0, on1 in rows)  # fmt: skip
+    assert max(e["air_c"] for e in summary["timeline"]) > 0.0
     lone = load_summary(alone)
     lone_release = min(r["t"] for r in lone["releases"])
-    assert release - wet >= (lone_release - _first_water(lone)) + 2 * 3600.0
+    assert lone_release - _first_water(lone) <= 1800.0
 
 
 def test_c_the_ridge_bonds_take_the_wet_face_in_tension(gable_runs):
     """(c) What holds face 0 moves from its base to the ridge as the base
-    thaws: in face 0's first hour wet the bonds across the ridge pull it up
-    its slope with under a quarter of its weight down the slope (measured
-    0.16), and in the 10 min before the first of them breaks with over half
-    (measured 0.61), more than its base could hold if wholly wet (mu_wet N
-    plus wet_strength over its 120 to 136 base contacts: 0.41 to 0.43 of
-    it), so the ridge, not the base, holds the wet face then. The bounds:
-    0.25 is half again the measured 0.16; 0.5 lies between the wholly wet
-    base's share and the measured 0.61."""
-    gable, _, gauge = gable_runs
+    goes wet: once it is wet (an hour on) the bonds across the ridge pull it
+    up its slope with more than its base could hold if wholly wet leaves
+    (mu_wet N plus wet_strength over its base contacts: 0.4 of its weight
+    down the slope, so the ridge must carry at least 0.6 of it less what dry
+    base contacts still hold)."""
+    gable, _, gauge, _ = gable_runs
     summary = load_summary(gable)
-    face1, ridge, rows = _ridge_history(gable)
+    face1, _, _ = _ridge_history(gable)
     f0 = load_frame(frame_paths(gable)[0])
     weight = 9.81 * f0["mass"][~face1].sum() * np.sin(np.radians(PITCH))
     t, hold = gauge.T
     wet = _first_water(summary)
+    before = hold[t < wet]
+    after = hold[(t > wet + 3600.0)]
+    print("ridge hold / weight down the slope: before", before.max() / weight,
+          "after", after.min() / weight, after.max() / weight)  # fmt: skip
+    assert before.max() < 0.25 * weight
+    assert after.min() > 0.5 * weight
+
+
+def test_c_a_pull_beyond_the_ridge_breaks_it(gable_runs):
+    """(c) At 22 degrees face 0's wet pull exceeds what its ridge's bonds
+    hold: they break within minutes of its base going wet, and face 0
+    slides off whole, cut at the ridge, while face 1 (frozen on) stays."""
+    _, _, _, steep = gable_runs
+    summary = load_summary(steep)
+    face1, ridge, rows = _ridge_history(steep, STEEP_PITCH)
+    assert summary["timeline"][0]["fragments"] == 1
+    assert ridge.sum() >= 8
+    wet = _first_water(summary)
     first_break = next(t for t, k, _, _ in rows if k < ridge.sum())
-    early = hold[(t > wet) & (t <= wet + 3600.0)]
-    late = hold[(t >= first_break - 600.0) & (t < first_break)]
-    assert early.max() < 0.25 * weight, early.max() / weight
-    assert late.min() > 0.5 * weight, late.min() / weight
+    assert wet <= first_break <= wet + 1800.0
+    release = min(r["t"] for r in summary["releases"])
+    sizes = [r["particles"] for r in summary["releases"] if r["t"] == release]
+    assert int((~face1).sum()) in sizes  # all of face 0, cut at the ridge
+    t_end, k, on0, on1 = rows[-1]
+    assert k == 0 and on0 <= 0.1 and on1 == 1.0

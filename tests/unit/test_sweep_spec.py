@@ -201,20 +201,20 @@ def test_sweep_plot_draws_weather_panel_when_air_varies(tmp_path):
 def test_runs_that_use_no_mesh_keep_their_hash():
     """A sweep's finished runs are found by hash: keys added later at values
     that change nothing (mesh roofs, guards, frame formats, the roof's
-    restraints) must leave the hash as it was. These two were computed after
-    the wet interface's two regimes changed the materials' resolved
-    glide_viscosity and added their wet_strength (a change of the physics,
-    so runs made before it are run again), and the default scene took a cold
-    eave. A house under the roof (roof.walls) changes where the snow lands,
-    so it changes the hash; the roof without one keeps the hash it had."""
+    restraints) must leave the hash as it was. These were computed after the
+    roof interface came to follow its contact's temperature (physics.REVISION
+    2: a change of the laws, so runs made before it are run again) and the
+    default snow to lie at the night's -4 C. A house under the roof
+    (roof.walls) changes where the snow lands, so it changes the hash; the
+    roof without one keeps the hash it had."""
     from snowslide.config import Scenario
     from snowslide.sweep.spec import run_key
 
     bare = {"roof.walls": False}
-    assert run_key(Scenario().with_overrides(bare)) == "7fe70515c8f9b166"
+    assert run_key(Scenario().with_overrides(bare)) == "282b6e399cec6a15"
     old_default = Scenario.default().with_overrides({**bare, "roof.cold_eave": 0.65})
-    assert run_key(old_default) == "a72b5fa3c16ce600"
-    assert run_key(Scenario()) == "60961b0db40c17cd"
-    assert run_key(Scenario.default()) == "0c907d3867746cdd"
+    assert run_key(old_default) == "8d18d633769d3400"
+    assert run_key(Scenario()) == "d7b4d546ce03419f"
+    assert run_key(Scenario.default()) == "21c452b612aaf9ba"
     mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
     assert run_key(mesh) != run_key(Scenario())

@@ -1,3 +1,9 @@
 """The physics as small compiled laws, one equation each (STYLE §5)."""
 
 from snowslide import _jitcache  # noqa: F401  (before any @njit)
+
+# The laws' revision: raised when a law changes what a run of the same
+# scenario gives, so a sweep's runs made under the old laws (found by the hash
+# of their scenario and this) are run again. 2: the roof interface follows its
+# contact's temperature (State.contact_c), not the base particle's mean.
+REVISION = 2

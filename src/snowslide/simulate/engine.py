@@ -71,7 +71,7 @@ class Engine:
         st = self.state
         self.constants = law_constants(
             self.model, st.density, st.moisture, st.refrozen,
-            st.temperature if self.thaw else None,
+            st.contact_c if self.thaw else None,
         )  # fmt: skip
         self._klaws = kc.kernel_laws(self.constants)
 

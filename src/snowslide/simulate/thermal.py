@@ -104,6 +104,7 @@ class Thermal:
         state.refrozen[:] = 0.0
         state.water_totals[:] = 0.0
         self._derive(state)
+        state.contact_c[:] = state.temperature
         state.roof_state[:] = FROZEN if (frozen and t0 < FREEZE_BELOW) else ADHERED
 
     # -- geometry of the step -------------------------------------------
@@ -178,6 +179,7 @@ class Thermal:
             tau = min(tau, float(per_slab.min()))
         n_sub = max(1, int(np.ceil(dt / (0.1 * tau))))
         scratch = np.empty((2, model.n))
+        film_before = state.roof_water.copy()
         self.contact = np.empty(model.n)  # [degC] of each boundary (_drain)
         heat_substeps(
             n_sub, dt / n_sub, i, j, g, side, g_cell, ha, float(air_c), sun_w, ua,
@@ -185,10 +187,16 @@ class Thermal:
             scratch[0], scratch[1], self.contact, state.roof_water, state.refrozen,
             state.water_totals,
         )  # fmt: skip
+        # melted: the contact at 0 degC made water over the step (where it is
+        # below, the kernel's melt is round-off, refrozen in _drain)
+        melted = base & (self.contact >= 0.0) & (state.roof_water > film_before)
         self._drain(state, base)
         self._settle(state, dt)
         self._derive(state)
-        self._interfaces(state, base)
+        state.contact_c[:] = np.where(
+            side == SIDE_ROOF, self.contact, state.temperature
+        )
+        self._interfaces(state, base, melted)
 
     def _profiles(self, state, side) -> None:
         """Lay a particle's slabs at its temperature where what it meets
@@ -302,13 +310,19 @@ class Thermal:
         state.temperature[:] = th.temperature_of(state.heat, m)
         state.moisture[:] = np.clip(th.liquid_of(state.heat, m) / m, 0.0, 1.0)
 
-    def _interfaces(self, state, base) -> None:
-        """The roof interfaces follow the base: wet where interface water is,
-        frozen where the base is cold, adhered (Eq. 10) at 0 degC and dry."""
+    def _interfaces(self, state, base, melted) -> None:
+        """The roof interfaces follow the base at the contact: wet where
+        interface water is or the contact melted over the step, frozen where
+        the contact is cold (State.contact_c), adhered (Eq. 10) at 0 degC and
+        dry. The contact's temperature, not the base particle's mean: a
+        particle of 15 cm whose contact melts, or has thawed to -0.5 degC,
+        under snow still at -3 degC holds what its contact holds, so the
+        frozen share of a base and its strength are the same at any particle
+        size."""
         touching = state.roof_face >= 0
         rs = state.roof_state
-        wet = touching & (state.roof_water > 0.0)
-        cold = touching & ~wet & (state.temperature < FREEZE_BELOW)
+        wet = touching & ((state.roof_water > 0.0) | melted)
+        cold = touching & ~wet & (state.contact_c < FREEZE_BELOW)
         thawed = touching & ~wet & ~cold & (rs != 0)
         rs[wet] = WET
         # a base that refreezes freezes on again only where it rests

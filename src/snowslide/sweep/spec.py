@@ -74,7 +74,10 @@ class Sweep:
 
 def run_key(scenario: Scenario) -> str:
     """16 hex digits of the sha256 of the resolved scenario's TOML, less the keys
-    of :data:`HASH_IGNORED` (the run folder's name)."""
+    of :data:`HASH_IGNORED`, with the laws' revision (physics.REVISION): the
+    run folder's name."""
+    from snowslide.physics import REVISION
+
     data = scenario.resolved().model_dump()
     for dotted in HASH_IGNORED:
         section, key = dotted.split(".")
@@ -92,6 +95,7 @@ def run_key(scenario: Scenario) -> str:
     if data["roof"].get("walls") is False or data["roof"].get("shape") == "mesh":
         data["roof"].pop("walls", None)
         data["roof"].pop("overhang", None)
+    data["physics"] = {"revision": REVISION}
     import tomli_w
 
     return hashlib.sha256(tomli_w.dumps(data).encode()).hexdigest()[:16]
