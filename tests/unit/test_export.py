@@ -510,3 +510,60 @@ def test_export_cli_all_formats_reports_each(run_dir, capsys, monkeypatch):
     for name in ("vtk", "usd", "ply", "obj", "csv+parquet"):
         assert f"  {name} " in out
     assert (run_dir / "snow.usdc").is_file() and (run_dir / "snow.pvd").is_file()
+
+
+def _thaw_clocks(run_dir: Path, clocks: list[str]) -> None:
+    """Give run_dir's timeline the two clocks' names, one a frame."""
+    summary = json.loads((run_dir / "summary.json").read_text())
+    for row, clock in zip(summary["timeline"], clocks, strict=True):
+        row["clock"] = clock
+    write_json(run_dir / "summary.json", summary)
+
+
+def test_usd_of_the_dynamic_clock_only_is_at_a_uniform_rate(run_dir):
+    """--clock dynamic keeps the frames the dynamic clock wrote (the
+    timeline's clock names) and numbers them 0, 1, ... (times stride) at the
+    stage's rate, 1 / output.frame_interval: real time with the slow clock's
+    frames cut out; each frame's time and frame number stay as data."""
+    from pxr import Usd
+
+    _thaw_clocks(run_dir, ["slow", "dynamic", "dynamic", "slow", "dynamic"])
+    result = export(run_dir, ["usd"], clock="dynamic", mesher=sphere_mesher)
+    assert result["frames"] == 3 and result["clock"] == "dynamic"
+    stage = Usd.Stage.Open(str(run_dir / "snow.usdc"))
+    root = stage.GetPrimAtPath("/Run")
+    assert list(root.GetCustomDataByKey("snowslide:frame_codes")) == [0, 1, 2]
+    assert list(root.GetCustomDataByKey("snowslide:frame_numbers")) == [1, 2, 4]
+    times = [float(f["t"]) for f in frames_of(run_dir)]
+    want = [times[k] for k in (1, 2, 4)]
+    assert list(root.GetCustomDataByKey("snowslide:frame_times")) == want
+    assert (stage.GetStartTimeCode(), stage.GetEndTimeCode()) == (0.0, 2.0)
+    assert stage.GetTimeCodesPerSecond() == pytest.approx(FPS)
+    t = root.GetAttribute("snowslide:t")
+    assert [t.Get(c) for c in (0, 1, 2)] == want
+
+
+def test_frames_range_then_stride_and_its_errors(run_dir):
+    from pxr import Usd
+
+    export(run_dir, ["usd"], frames="1:", stride=2, mesher=sphere_mesher)
+    stage = Usd.Stage.Open(str(run_dir / "snow.usdc"))
+    root = stage.GetPrimAtPath("/Run")
+    assert list(root.GetCustomDataByKey("snowslide:frame_numbers")) == [1, 3]
+    assert list(root.GetCustomDataByKey("snowslide:frame_codes")) == [1, 3]
+    for bad, words in (("3", "A:B"), ("a:b", "A:B"), ("-1:", ">= 0"),
+                       ("9:", "no frame")):  # fmt: skip
+        with pytest.raises(ExportError) as err:
+            export(run_dir, ["usd"], frames=bad, mesher=sphere_mesher)
+        assert words in str(err.value) and bad in str(err.value)
+    _thaw_clocks(run_dir, ["slow"] * N_FRAMES)  # nothing moved
+    with pytest.raises(ExportError, match="--clock dynamic"):
+        export(run_dir, ["usd"], clock="dynamic", mesher=sphere_mesher)
+    with pytest.raises(ExportError, match="allowed all, dynamic"):
+        export(run_dir, ["usd"], clock="slow", mesher=sphere_mesher)
+
+
+def test_an_isothermal_run_is_all_the_dynamic_clock(run_dir):
+    """No clock in its timeline: every frame is the dynamic clock's."""
+    result = export(run_dir, ["usd"], clock="dynamic", mesher=sphere_mesher)
+    assert result["frames"] == N_FRAMES

@@ -29,6 +29,8 @@ def cmd_export(args: argparse.Namespace) -> int:
             args.dir,
             args.format,
             stride=args.stride,
+            frames=args.frames,
+            clock=args.clock,
             mesher=None if args.no_surface else "default",
             voxel_size=args.voxel_size,
             smooth=args.smooth,
@@ -115,6 +117,20 @@ def register(
     )
     p.add_argument(
         "--stride", type=int, default=1, metavar="K", help="every K-th frame"
+    )
+    p.add_argument(
+        "--frames",
+        default=None,
+        metavar="A:B",
+        help="the run's frames A to B - 1 only (either end may be left out: 120:)",
+    )
+    p.add_argument(
+        "--clock",
+        choices=("all", "dynamic"),
+        default="all",
+        help="dynamic: only the dynamic clock's frames (the releases), the "
+        "USD's time codes at a uniform rate in real time (default all: a "
+        "frame's code is its number)",
     )
     p.add_argument(
         "--voxel-size",

@@ -16,7 +16,15 @@ parquet    fragments.parquet                             pandas, polars, DuckDB
 =========  ============================================  ==========================
 
 Each frame is read once and its surface mesh extracted once
-(``snowslide.surface.extract``), however many formats use it. The roof (a
+(``snowslide.surface.extract``), however many formats use it. Which frames:
+``frames`` ("A:B", the run's frame numbers A to B - 1, either end open), then
+``clock`` ("all", or "dynamic": only the dynamic clock's frames, the
+releases, which are ``output.frame_interval`` apart), then every
+``stride``-th. With ``clock = "dynamic"`` the USD's time codes count the kept
+frames at a uniform rate (``stride`` codes apart at 1 / frame_interval
+codes a second: real time, the slow clock's hours between releases cut out);
+otherwise a frame's code is its frame number. Each frame's simulated time is
+in the USD as data either way. The roof (a
 mesh roof: the whole house) is written once per format from the run's
 geometry, in the snow's world frame (``io.roof_mesh``).
 """
@@ -38,6 +46,7 @@ from snowslide.io.runfolder import check_run_dir as _check_run_dir
 from snowslide.progress import ProgressBar
 
 Mesher = Callable[[dict[str, np.ndarray]], Any]
+CLOCKS = ("all", "dynamic")
 
 
 class ExportError(Exception):
@@ -87,12 +96,15 @@ def export(
     formats: Sequence[str],
     *,
     stride: int = 1,
+    frames: str | None = None,
+    clock: str = "all",
     mesher: Mesher | None | str = "default",
     voxel_size: float | None = None,
     smooth: int = 0,
     progress: bool = False,
 ) -> dict[str, Any]:
-    """Export every ``stride``-th frame of a run into ``formats``.
+    """Export every ``stride``-th frame of a run (of ``frames`` "A:B" and
+    ``clock`` "all" or "dynamic": module docstring) into ``formats``.
 
     mesher : ``frame -> Mesh`` (vertices, faces, normals) for the snow surface;
              ``"default"`` uses ``snowslide.surface.extract(frame, voxel_size,
@@ -106,14 +118,18 @@ def export(
     if stride < 1:
         raise ExportError(f"--stride {stride}: allowed an integer >= 1")
     paths = check_run_dir(run_dir)
-    selected = list(range(0, len(paths), stride))
+    selected = select_frames(run_dir, paths, frames, clock)[::stride]
     interval = frame_interval(run_dir, paths)
+    codes = None
+    if clock == "dynamic":  # uniform codes: real time with the slow hours cut
+        codes = {index: float(k * stride) for k, index in enumerate(selected)}
     if mesher == "default":
         mesher = default_mesher(voxel_size, smooth)
     if mesher is None and set(formats) & set(MESH_FORMATS):
         wanted = ", ".join(f for f in formats if f in MESH_FORMATS)
         raise ExportError(f"--format {wanted} needs surface meshes (not --no-surface)")
-    writers = _writers(run_dir, formats, stride, interval, _roof(run_dir, formats))
+    writers = _writers(run_dir, formats, stride, interval, _roof(run_dir, formats),
+                       codes)  # fmt: skip
     seconds = {name: 0.0 for name in writers} | {"read": 0.0, "surface": 0.0}
     needs_mesh = mesher is not None and any(w.needs_mesh for w in writers.values())
     with ProgressBar("exporting", "frames", enabled=progress) as bar:
@@ -138,9 +154,64 @@ def export(
     return {
         "frames": len(selected),
         "stride": stride,
+        "clock": clock,
         "outputs": {k: [str(p) for p in v] for k, v in outputs.items()},
         "seconds": seconds,
     }
+
+
+def select_frames(
+    run_dir: Path, paths: Sequence[Path], frames: str | None, clock: str
+) -> list[int]:
+    """The positions in ``paths`` of the frames ``frames`` ("A:B") and
+    ``clock`` ("all", "dynamic") keep (module docstring); ExportError where
+    the value is malformed or keeps none."""
+    if clock not in CLOCKS:
+        raise ExportError(f"--clock {clock!r}: allowed {', '.join(CLOCKS)}")
+    kept = list(range(len(paths)))
+    if frames is not None:
+        kept = kept[_frame_range(frames)]
+    if clock == "dynamic":
+        dynamic = _dynamic_frames(run_dir, len(paths))
+        kept = [k for k in kept if dynamic[k]]
+    if not kept:
+        what = f"--frames {frames}" if frames is not None else ""
+        what += (" and " if what else "") + ("--clock dynamic" if clock == "dynamic"
+                                             else "")  # fmt: skip
+        raise ExportError(f"{what}: no frame of {run_dir}'s {len(paths)} is left")
+    return kept
+
+
+def _frame_range(text: str) -> slice:
+    """``"A:B"`` (A, B integers >= 0, either may be empty) as a slice."""
+    parts = text.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lo, hi = (int(v) if v.strip() else None for v in parts)
+    except ValueError:
+        raise ExportError(
+            f"--frames {text!r}: allowed A:B, frame numbers A to B - 1 "
+            "(either may be left out: 120:, :50)"
+        ) from None
+    if (lo is not None and lo < 0) or (hi is not None and hi < 0):
+        raise ExportError(f"--frames {text!r}: frame numbers are >= 0")
+    return slice(lo, hi)
+
+
+def _dynamic_frames(run_dir: Path, n: int) -> list[bool]:
+    """Per frame: written by the dynamic clock. A thaw run's timeline names
+    each frame's clock; a run without one (isothermal) has only that clock."""
+    import json
+
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
+        rows = summary.get("timeline") or []
+    except (OSError, ValueError):
+        rows = []
+    if len(rows) == n and any("clock" in r for r in rows):
+        return [r.get("clock") == "dynamic" for r in rows]
+    return [True] * n
 
 
 def _roof(run_dir: Path, formats: Sequence[str]) -> Any:
@@ -158,7 +229,7 @@ def _roof(run_dir: Path, formats: Sequence[str]) -> Any:
 
 def _writers(
     run_dir: Path, formats: Sequence[str], stride: int, interval: float,
-    roof: Any = None,
+    roof: Any = None, codes: dict[int, float] | None = None,
 ) -> dict[str, Any]:  # fmt: skip
     """One writer per output (csv and parquet share one), in ``formats`` order."""
     writers: dict[str, Any] = {}
@@ -178,7 +249,8 @@ def _writers(
                 from snowslide.io.usd import UsdWriter
 
                 writers[name] = UsdWriter(run_dir, fps=1.0 / interval, roof=roof,
-                                          ground=load_ground_kind(run_dir))  # fmt: skip
+                                          ground=load_ground_kind(run_dir),
+                                          codes=codes)  # fmt: skip
             elif name in MESH_FORMATS:
                 from snowslide.io.meshes import MeshSequenceWriter
 
@@ -197,7 +269,8 @@ def describe(result: dict[str, Any]) -> str:
     """One line per output with its time, for the CLI."""
     secs = result["seconds"]
     lines = [
-        f"{result['frames']} frames (stride {result['stride']}): read "
+        f"{result['frames']} frames (stride {result['stride']}, clock "
+        f"{result.get('clock', 'all')}): read "
         f"{secs['read']:.1f} s, surfaces {secs['surface']:.1f} s"
     ]
     for name, paths in result["outputs"].items():

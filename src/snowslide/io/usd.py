@@ -5,8 +5,9 @@ deactivated or hidden on its own)::
 
     /Run                 Xform; ``snowslide:t`` [s] time-sampled: each
                          frame's simulated time; customData ``snowslide``, a
-                         dictionary: ``frame_times`` [s] and ``frame_codes``
-                         (the same as arrays; GetCustomDataByKey
+                         dictionary: ``frame_times`` [s], ``frame_codes``
+                         and ``frame_numbers`` (the run's frame files) (the
+                         same as arrays; GetCustomDataByKey
                          ("snowslide:frame_times"))
     /Run/Looks           Scope of the materials
     /Run/Snow            Xform
@@ -90,14 +91,17 @@ class UsdWriter:
     needs_mesh = True
 
     def __init__(
-        self, run_dir: str | Path, fps: float, roof: Any = None, ground: str = "snow"
-    ) -> None:
+        self, run_dir: str | Path, fps: float, roof: Any = None, ground: str = "snow",
+        codes: dict[int, float] | None = None,
+    ) -> None:  # fmt: skip
         """roof   : the run's ``io.roof_mesh.RoofMesh`` (None: no /Run/House)
-        ground : the ground's kind ("snow", "rigid"), for its look"""
+        ground : the ground's kind ("snow", "rigid"), for its look
+        codes  : frame number -> its time code (default: the frame number)"""
         Sdf, Usd, UsdGeom, Vt = _pxr()
         from pxr import UsdShade
 
         self._Sdf, self._UsdGeom, self._Vt = Sdf, UsdGeom, Vt
+        self._code_of = codes or {}
         self.path = Path(run_dir) / "snow.usdc"
         self.stage = stage = Usd.Stage.CreateInMemory()
         UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
@@ -127,8 +131,9 @@ class UsdWriter:
         }
         self.time_attr = root.GetPrim().CreateAttribute(
             "snowslide:t", Sdf.ValueTypeNames.Double
-        )  # the frame's simulated time [s], exact (time codes are frame numbers)
+        )  # the frame's simulated time [s], exact (time codes count frames)
         self.codes: list[int] = []
+        self.numbers: list[int] = []  # the run's frame numbers, by code
         self.times: list[float] = []
         self._held: dict[str, tuple[np.ndarray, float, float]] = {}
         self._lo = np.full(2, np.inf)
@@ -162,7 +167,7 @@ class UsdWriter:
 
     def add(self, index: int, frame: dict[str, np.ndarray], mesh: Any) -> None:
         Vt, UsdGeom = self._Vt, self._UsdGeom
-        code = float(index)
+        code = float(self._code_of.get(index, index))
         x = np.asarray(frame["x"], dtype=np.float32)
         widths = (2.0 * np.asarray(frame["radius"])).astype(np.float32)
         self.points.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(x), code)
@@ -186,7 +191,8 @@ class UsdWriter:
         self.time_attr.Set(float(frame["t"]), code)
         if mesh is not None:
             self._add_mesh(mesh, code, UsdGeom, Vt)
-        self.codes.append(index)
+        self.codes.append(int(code))
+        self.numbers.append(index)
         self.times.append(float(frame["t"]))
 
     def _add_mesh(self, mesh: Any, code: float, UsdGeom: Any, Vt: Any) -> None:
@@ -218,6 +224,7 @@ class UsdWriter:
         # frame and its time code, in time-code order
         prim.SetCustomDataByKey("snowslide:frame_times", Vt.DoubleArray(self.times))
         prim.SetCustomDataByKey("snowslide:frame_codes", Vt.IntArray(self.codes))
+        prim.SetCustomDataByKey("snowslide:frame_numbers", Vt.IntArray(self.numbers))
         if np.isfinite(self._lo).all():
             _define_ground(self.stage, self._lo - GROUND_MARGIN,
                            self._hi + GROUND_MARGIN, self._ground)  # fmt: skip
