@@ -2,7 +2,7 @@
 
 A 10 x 8 m gable house (walls; the roof 0.5 m beyond them all round), its
 40-degree metal roof under 0.4 m of snow on both faces, bonded across the
-ridge, under the default scene's thaw (scenarios/gable.toml's weather and
+ridge, under the default scene's thaw (scenarios/default.toml's weather and
 thermal keys), for 12 hours. At r = 3 cm (the paper's) that is about 250,000
 particles; the issue's targets: wall time <= 30 min on 2 cores, peak memory
 <= 1 KB a particle plus the frames' buffer, frames on disk <= 10 GB.
@@ -46,7 +46,7 @@ def house(radius: float, hours: float, threads: int) -> Scenario:
     # faces' packs are cut there and bonded across it
     ny = math.ceil((length - EAVE_GAP) / dy) + 3
     nz = max(2, round((DEPTH - 2 * radius) / dz) + 1)
-    base = Scenario.from_toml(ROOT / "scenarios" / "gable.toml")
+    base = Scenario.from_toml(ROOT / "scenarios" / "default.toml")
     return base.with_overrides({
         "roof.width": round(width, 6), "roof.length": round(length, 6),
         "roof.pitch_deg": PITCH, "roof.eave_height": EAVE_HEIGHT,

@@ -7,6 +7,9 @@ import sys
 from pathlib import Path
 
 CLI_TIMEOUT = 600  # [s] a cold numba compile of the kernels takes ~40-60 s
+# the shed roof on a narrow house (2,184 particles: the default scene before
+# the gable house), for the runs whose tests size their phases by it
+SHED = Path(__file__).resolve().parents[1] / "scenarios" / "shed.toml"
 
 
 def cli_argv(*args: str | Path) -> list[str]:

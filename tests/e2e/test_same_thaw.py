@@ -22,7 +22,7 @@ import sys
 import numpy as np
 import pytest
 
-from cli_helpers import CLI_TIMEOUT, cli_argv
+from cli_helpers import CLI_TIMEOUT, SHED, cli_argv
 from snowslide.io import frame_paths, load_frame
 
 pytestmark = pytest.mark.heavy  # two thaw runs of a small pack: a minute or two
@@ -76,7 +76,7 @@ def test_a_thaw_is_the_same_with_numpys_simd_routines_off(tmp_path):
         if disable:
             env["NPY_DISABLE_CPU_FEATURES"] = disable
         out = tmp_path / name
-        subprocess.run(cli_argv("run", "--out", out, "--quiet", *SETS), env=env,
+        subprocess.run(cli_argv("run", SHED, "--out", out, "--quiet", *SETS), env=env,
                        check=True, timeout=CLI_TIMEOUT)  # fmt: skip
         digests.append(_digest(out))
     assert digests[0] == digests[1], f"NPY_DISABLE_CPU_FEATURES={' '.join(targets)}"

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_helpers import cli_argv
+from cli_helpers import SHED, cli_argv
 from snowslide.analysis.eave_speed import eave_crossings
 from snowslide.config import Scenario
 from snowslide.io import frame_paths, load_frame, load_summary
@@ -43,7 +43,7 @@ def _first_water(summary) -> float:
 def test_default_scene_holds_until_its_cold_eave_lets_go(default_run):
     """The default scene from its restraint (DESIGN §4, §10): all of it on
     the roof and nothing split at t = 0; nothing leaves before its base holds
-    water (the roof's heat wets it within the first hour), and the cold
+    water (the roof's heat brings it to 0 C within hours), and the cold
     eave's frozen strip holds the wet pack for a while after that; what
     leaves slides off at >= 0.7 of a point mass on the wet roof (0.98 when
     measured; a glide drag at every speed had let it creep over the eave at
@@ -93,7 +93,7 @@ def test_slide_onset_near_plus_two(tmp_path, pitch):
     with the 6 kPa freeze-strength estimate. The window [0, +4] C: the strip
     holds while the air is below 0 C, and Nakamura's about +2 C lies within
     what the freeze strength's uncertainty gives."""
-    scenario = Scenario.default().with_overrides(
+    scenario = Scenario.from_toml(SHED).with_overrides(
         {**STRIP, "roof.pitch_deg": pitch, "simulation.duration": 6.0 * 3600}
     )
     summary = run(scenario, out=tmp_path / "run")
@@ -121,9 +121,9 @@ def test_thaw_resume_is_bit_for_bit(tmp_path):
         "--set", "output.precision=float64",
     ]  # fmt: skip
     ref = tmp_path / "ref"
-    subprocess.run(cli_argv("run", "--out", ref, "--quiet", *sets), check=True)
+    subprocess.run(cli_argv("run", SHED, "--out", ref, "--quiet", *sets), check=True)
     cut = tmp_path / "cut"
-    proc = subprocess.Popen(cli_argv("run", "--out", cut, "--quiet", *sets))
+    proc = subprocess.Popen(cli_argv("run", SHED, "--out", cut, "--quiet", *sets))
     deadline = time.monotonic() + 300
     while len(frame_paths(cut)) < 25:
         assert proc.poll() is None

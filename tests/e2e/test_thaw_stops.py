@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_helpers import CLI_TIMEOUT, assert_one_error_line, cli_argv, run_cli
+from cli_helpers import CLI_TIMEOUT, SHED, assert_one_error_line, cli_argv, run_cli
 from snowslide.io import checkpoint, frame_paths
 
 pytestmark = pytest.mark.heavy  # thaw runs of the default scene: a minute each
@@ -29,7 +29,7 @@ STOP_WITHIN = 15.0  # [s]
 def _start(out: Path, *sets: str) -> subprocess.Popen:
     args = [a for s in sets for a in ("--set", s)]
     return subprocess.Popen(
-        cli_argv("run", "--out", out, "--quiet", *args),
+        cli_argv("run", SHED, "--out", out, "--quiet", *args),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -160,8 +160,8 @@ def test_the_drawn_house_is_the_solid_its_walls_enclose():
     assert np.allclose(hi[:2], [WIDTH / 2 - OVER, -OVER], atol=1e-5)
 
 
-def test_the_gable_example_is_a_whole_house_under_snow_on_both_faces():
-    """scenarios/gable.toml is the house issue 34 asks for: 8-10 m along the
+def test_the_default_scene_is_a_whole_house_under_snow_on_both_faces():
+    """The default scene is the house issue 34 asks for: 8-10 m along the
     eave, 6-8 m deep, eaves at 3-5 m, a 35-45 degree metal roof, 0.3-0.5 m of
     snow on both faces, one pack bonded across the ridge, none of it on a
     wall."""
@@ -169,8 +169,9 @@ def test_the_gable_example_is_a_whole_house_under_snow_on_both_faces():
 
     from snowslide.simulate.slow import fragments
 
-    path = Path(__file__).resolve().parents[2] / "scenarios" / "gable.toml"
-    scene = build_scene(Scenario.from_toml(path))
+    path = Path(__file__).resolve().parents[2] / "scenarios" / "default.toml"
+    assert Scenario.from_toml(path) == Scenario.default()
+    scene = build_scene(Scenario.default())
     roof, x = scene.model.roof, scene.state.x
     feet = roof.wall_lines().reshape(-1, 2)
     along, deep = np.ptp(feet[:, 0]), np.ptp(feet[:, 1])

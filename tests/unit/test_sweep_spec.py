@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from snowslide.config import Scenario
@@ -204,7 +206,8 @@ def test_runs_that_use_no_mesh_keep_their_hash():
     restraints) must leave the hash as it was. These were computed after the
     roof interface came to follow its contact's temperature (physics.REVISION
     2: a change of the laws, so runs made before it are run again) and the
-    default snow to lie at the night's -4 C. A house under the roof
+    default snow to lie at the night's -4 C (the shed, then the default
+    scene; the default is now the gable house). A house under the roof
     (roof.walls) changes where the snow lands, so it changes the hash; the
     roof without one keeps the hash it had."""
     from snowslide.config import Scenario
@@ -212,9 +215,12 @@ def test_runs_that_use_no_mesh_keep_their_hash():
 
     bare = {"roof.walls": False}
     assert run_key(Scenario().with_overrides(bare)) == "282b6e399cec6a15"
-    old_default = Scenario.default().with_overrides({**bare, "roof.cold_eave": 0.65})
+    shed = Path(__file__).resolve().parents[2] / "scenarios" / "shed.toml"
+    old_default = Scenario.from_toml(shed).with_overrides(
+        {**bare, "roof.cold_eave": 0.65}
+    )
     assert run_key(old_default) == "8d18d633769d3400"
     assert run_key(Scenario()) == "d7b4d546ce03419f"
-    assert run_key(Scenario.default()) == "21c452b612aaf9ba"
+    assert run_key(Scenario.default()) == "7d4a0c2545492032"
     mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
     assert run_key(mesh) != run_key(Scenario())
