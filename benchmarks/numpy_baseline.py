@@ -368,7 +368,23 @@ class NumpyStep:
         )
         spring[s, :2] = u[:, :2]
         ft[:, 2] = fn
+        if not np.isinf(p["ground_yield"]):  # a snow cover ploughs
+            ft[:, :2] += self.plough(v[s, :2], r[s], m, overlap[~lifted], dt)
         np.add.at(force, s, ft)
+
+    def plough(self, vh, r, m, depth, dt):
+        """(S, 2) [N] the cover's yield stress times the section sunk below
+        its surface (a circular segment of height ``depth``), against the
+        motion along the ground, at most what stops it in the step."""
+        h = np.clip(depth, 0.0, 2.0 * r)
+        c = r - h
+        area = r * r * np.arccos(c / r) - c * np.sqrt(np.maximum(2 * r * h - h * h, 0))
+        speed = np.linalg.norm(vh, axis=1)
+        f = np.minimum(self.p["ground_yield"] * area, m * speed / dt)
+        out = np.zeros_like(vh)
+        moving = (speed > 0.0) & (depth > 0.0)
+        out[moving] = -(f[moving] / speed[moving])[:, None] * vh[moving]
+        return out
 
     def integrate(self, force: np.ndarray, torque: np.ndarray):
         """Symplectic Euler; returns (count of non-finite particles,

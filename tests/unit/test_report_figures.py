@@ -59,3 +59,23 @@ def test_conservative_names_the_larger():
         "the simulation is the conservative one: the code value is 0.50x"
     )
     assert "not in this run" in conservative(code, Fig(None, "kN", "x", "c"), "force")
+    # a lower roof that lost more of its own snow than it caught: no ratio
+    lost = conservative(code, Fig(-0.08, "kN", "x", "c"), "catch")
+    assert lost == (
+        "the code value is conservative: the simulated catch is negative "
+        "(less at the end than at the start)"
+    )
+
+
+def test_the_scenario_in_words_says_a_frozen_pack_is_dry(tmp_path):
+    """A thaw that starts below 0 C holds no liquid water, whatever the
+    moisture field of the snowpack keys (the thermal model starts dry)."""
+    from snowslide.config import Scenario
+    from snowslide.report.run import scenario_words
+
+    resolved = Scenario.default().resolved().model_dump()
+    words = scenario_words({"scenario": resolved, "roof": None, "dir": tmp_path})
+    assert "dry (below 0 °C" in words["pack"]
+    resolved["weather"]["model"] = "off"
+    words = scenario_words({"scenario": resolved, "roof": None, "dir": tmp_path})
+    assert "liquid water 0.02–0.1" in words["pack"]

@@ -203,24 +203,23 @@ def test_sweep_plot_draws_weather_panel_when_air_varies(tmp_path):
 def test_runs_that_use_no_mesh_keep_their_hash():
     """A sweep's finished runs are found by hash: keys added later at values
     that change nothing (mesh roofs, guards, frame formats, the roof's
-    restraints) must leave the hash as it was. These were computed after the
-    roof interface came to follow its contact's temperature (physics.REVISION
-    2: a change of the laws, so runs made before it are run again) and the
-    default snow to lie at the night's -4 C (the shed, then the default
-    scene; the default is now the gable house). A house under the roof
+    restraints) must leave the hash as it was. These were computed at the
+    laws' revision 3 (physics.REVISION: the snow cover ploughs; a change of
+    the laws, so runs made before it are run again), with the default snow at
+    the night's -4 C and the default scene the gable house. A house under the roof
     (roof.walls) changes where the snow lands, so it changes the hash; the
     roof without one keeps the hash it had."""
     from snowslide.config import Scenario
     from snowslide.sweep.spec import run_key
 
     bare = {"roof.walls": False}
-    assert run_key(Scenario().with_overrides(bare)) == "282b6e399cec6a15"
+    assert run_key(Scenario().with_overrides(bare)) == "9df1299820f8c904"
     shed = Path(__file__).resolve().parents[2] / "scenarios" / "shed.toml"
     old_default = Scenario.from_toml(shed).with_overrides(
         {**bare, "roof.cold_eave": 0.65}
     )
-    assert run_key(old_default) == "8d18d633769d3400"
-    assert run_key(Scenario()) == "d7b4d546ce03419f"
-    assert run_key(Scenario.default()) == "7d4a0c2545492032"
+    assert run_key(old_default) == "c281b2dae2f3efd6"
+    assert run_key(Scenario()) == "a95e7df09213290f"
+    assert run_key(Scenario.default()) == "8030fd8737524d0e"
     mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
     assert run_key(mesh) != run_key(Scenario())

@@ -75,3 +75,50 @@ def test_ground_friction_stops_a_sliding_particle(kind):
     assert eng.state.v[0, 0] == pytest.approx(0.0, abs=1e-3)
     # rel 3 %: the normal contact settles during the first milliseconds
     assert eng.state.x[0, 0] - 5.0 == pytest.approx(1.0 / (2 * mu * 9.81), rel=0.03)
+
+
+def test_a_shard_sunk_into_the_snow_ploughs_to_a_stop():
+    """A particle sunk h into the cover (its dent) sliding along it meets
+    p_y times its section below the surface (the circular segment of height
+    h) besides Coulomb friction: it decelerates at mu g + p_y A(h) / m and
+    stops after v^2 / (2 a), the closed form with h constant (it rests in a
+    preset dent, h = the dent plus its weight's elastic give m g / k)."""
+    from snowslide.physics.ground import segment_area
+
+    p_y, mu, v0, dt = 1.0e4, 0.3, 3.0, 2e-5  # [Pa], [-], [m/s], [s]
+    sc = Scenario().with_overrides({"ground.kind": "snow", "ground.friction": mu})
+    dent = 0.4 * R
+    probe = make_engine(sc, [5.0, 10.0, R], dt=dt, bonded=False)
+    m, k = probe.model.mass[0], probe.model.ground.k
+    z = R - dent - m * G / k
+    eng = make_engine(sc, [5.0, 10.0, z], v=[v0, 0.0, 0.0], dt=dt, bonded=False)
+    eng.state.ground_dent[0] = dent
+    a = mu * G + p_y * segment_area(R, R - z) / m
+    eng.advance(int(2.0 * v0 / a / dt))
+    assert eng.state.v[0, 0] == pytest.approx(0.0, abs=1e-3)
+    assert float(eng.state.ground_dent[0]) == pytest.approx(dent)  # no new yield
+    # 3 %: the Coulomb spring's start (as the friction test's) and the step
+    assert eng.state.x[0, 0] - 5.0 == pytest.approx(v0**2 / (2 * a), rel=0.03)
+    # the plough, not the friction, stops it: 0.46 m on friction alone
+    assert eng.state.x[0, 0] - 5.0 < 0.5 * v0**2 / (2 * mu * G)
+
+
+def test_the_plough_force_is_the_yield_stress_over_the_sunk_section():
+    from snowslide.physics.ground import plough_force, segment_area
+
+    r = 0.05
+    assert segment_area(r, 0.0) == 0.0
+    assert segment_area(r, r) == pytest.approx(0.5 * math.pi * r * r)
+    assert segment_area(r, 2 * r) == pytest.approx(math.pi * r * r)
+    assert segment_area(r, 3 * r) == pytest.approx(math.pi * r * r)  # buried
+    # a shallow cap: 4/3 sqrt(2 r h) h to first order
+    h = 1e-4
+    assert segment_area(r, h) == pytest.approx(4 / 3 * math.sqrt(2 * r * h) * h,
+                                               rel=1e-3)  # fmt: skip
+    fx, fy = plough_force(3.0, 4.0, r, 1.0, r, 1.0e4, 1e-3)
+    f = 1.0e4 * 0.5 * math.pi * r * r
+    assert (fx, fy) == pytest.approx((-0.6 * f, -0.8 * f))
+    assert plough_force(0.0, 0.0, r, 1.0, r, 1.0e4, 1.0) == (0.0, 0.0)
+    # never more than stops it in the step
+    fx, _ = plough_force(1e-3, 0.0, r, 1.0, r, 1.0e4, 1e-2)
+    assert fx == pytest.approx(-1e-3 / 1e-2)

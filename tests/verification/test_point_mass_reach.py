@@ -15,10 +15,13 @@ landing criterion, when its centre is ``1.5 r`` above the ground. NIED's own
 number (from the ridge line at the roof surface to ``z = 0``) differs from it
 by a few centimetres and is printed beside it.
 
-The row's front lands 1-7 % beyond that point mass: its particles land within
-``2 r`` of each other (the front one first, slower), so the rear ones strike
-the front one on the ground and are deflected on; a single particle, which has
-nothing to strike, lands within 2.5 % of it (the second test).
+The row's front lands beyond that point mass: its particles land within
+``2 r`` of each other (the front one first, slower), and the front one sinks
+into the snow cover and ploughs to a stop where it lands
+(physics.ground.plough_force), so the rear ones strike it there and are
+deflected on, by 4-16 cm (1.5-5.5 r) in these cases; a single particle, which
+has nothing to strike, lands within 2.5 % of the point mass (the second
+test).
 """
 
 from __future__ import annotations
@@ -79,9 +82,9 @@ def test_front_of_landing_zone_matches_point_mass(mu, pitch, tmp_path):
         f"mu {mu} pitch {pitch}: sim {fig['throw_max_m']:.3f} m, point mass "
         f"{ref:.3f} m, NIED {nied:.3f} m"
     )
-    # 10 %: the issue's bound; the sim's stick-slip spring, the penalty contact
-    # and the eave's rounded edge are all it leaves to differ
-    assert fig["throw_max_m"] == pytest.approx(ref, rel=0.10)
+    # from 2 % short (the single particle's bound) to 6 r beyond: the rear
+    # particle strikes the stopped front one (module docstring)
+    assert 0.98 * ref <= fig["throw_max_m"] <= ref + 6.0 * R
 
 
 @pytest.mark.parametrize(("mu", "pitch"), CASES)

@@ -5,5 +5,6 @@ from snowslide import _jitcache  # noqa: F401  (before any @njit)
 # The laws' revision: raised when a law changes what a run of the same
 # scenario gives, so a sweep's runs made under the old laws (found by the hash
 # of their scenario and this) are run again. 2: the roof interface follows its
-# contact's temperature (State.contact_c), not the base particle's mean.
-REVISION = 2
+# contact's temperature (State.contact_c), not the base particle's mean. 3: a
+# particle sunk into a snow cover ploughs (physics.ground.plough_force).
+REVISION = 3

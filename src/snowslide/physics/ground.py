@@ -7,7 +7,13 @@ stress over the particle's footprint); pressed past it, the cover compacts
 plastically: the particle's dent deepens so that the spring carries only the
 yield force, and when it unloads only the small elastic part springs back. A
 landing block sinks into the snow and stays there, instead of being pushed
-back by a soft elastic ground.
+back by a soft elastic ground. A particle sunk into the cover that moves
+along it ploughs: the cover ahead of it yields at the same stress, so it
+meets a resistance p_y times the part of its section below the surface
+(:func:`plough_force`), the compaction resistance of a body driven through
+soft snow (Bekker's, in its simplest form: the yield pressure over the
+frontal area, an estimate); without it a shard sunk into the snow would
+slide on the cover's Coulomb friction alone, as if on its surface.
 """
 
 from __future__ import annotations
@@ -57,6 +63,29 @@ def compaction(overlap, dent, k, yield_force):
 
 
 @njit(**JIT_INLINE)
+def segment_area(r, h):
+    """[m^2] the circular segment of height ``h`` [m] (0 <= h <= 2 r) of a
+    circle of radius ``r`` [m]: the section of a sphere sunk ``h`` into the
+    ground, seen along the ground."""
+    h = min(max(h, 0.0), 2.0 * r)
+    c = r - h
+    return r * r * math.acos(c / r) - c * math.sqrt(max(2.0 * r * h - h * h, 0.0))
+
+
+@njit(**JIT_INLINE)
+def plough_force(vx, vy, r, m, depth, yield_stress, dt):
+    """(fx, fy) [N] the cover's resistance to a particle sunk ``depth`` [m]
+    moving along it at (vx, vy) [m/s]: yield_stress [Pa] times
+    :func:`segment_area`, against the motion, and no more than stops it in
+    the step ``dt`` [s] (none at rest: the Coulomb spring holds it there)."""
+    speed = math.sqrt(vx * vx + vy * vy)
+    if speed <= 0.0 or depth <= 0.0:
+        return 0.0, 0.0
+    f = min(yield_stress * segment_area(r, depth), m * speed / dt)
+    return -f * vx / speed, -f * vy / speed
+
+
+@njit(**JIT_INLINE)
 def ground_force(x, v, r, m, law, dt, u, dent):
     """The ground's force on a particle.
 
@@ -87,4 +116,8 @@ def ground_force(x, v, r, m, law, dt, u, dent):
         2.0 * math.sqrt(m * kt),
         law.mu * max(fn, 0.0),
     )
-    return GroundForce(True, (ft.force[0], ft.force[1], fn), ft.spring, dent)
+    px = py = 0.0
+    if not math.isinf(law.yield_stress):  # a snow cover ploughs
+        px, py = plough_force(v[0], v[1], r, m, overlap, law.yield_stress, dt)
+    force = (ft.force[0] + px, ft.force[1] + py, fn)
+    return GroundForce(True, force, ft.spring, dent)

@@ -114,6 +114,11 @@ def conservative(code: Fig, simulated: Fig, what: str) -> str:
     a, b = float(code.value) * code.scale, float(simulated.value) * simulated.scale
     if b == 0.0 and a == 0.0:
         return "both are zero"
+    if b < 0.0 <= a:  # e.g. a lower roof that lost more of its own snow than it caught
+        return (
+            f"the code value is conservative: the simulated {what} is negative "
+            "(less at the end than at the start)"
+        )
     ratio = a / b if b else math.inf
     if a >= b:
         return (

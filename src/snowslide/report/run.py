@@ -232,11 +232,14 @@ def scenario_words(run) -> dict[str, str]:
             f"r = {100 * float(pack.get('radius', 0)):.1f} cm "
             f"({pack.get('lattice', 'hcp')} lattice)"
         )
-    pack_text += (
-        f"; density {pack.get('density_min')}–{pack.get('density_max')} kg/m³, "
-        f"liquid water {pack.get('moisture_min')}–{pack.get('moisture_max')}"
-    )
     model = weather.get("model", "off")
+    thermal = s.get("thermal", {})
+    water = f"liquid water {pack.get('moisture_min')}–{pack.get('moisture_max')}"
+    if model != "off" and float(thermal.get("snow_initial_c", 0.0)) < 0.0:
+        water = "dry (below 0 °C: no liquid water)"  # the thaw's start
+    pack_text += (
+        f"; density {pack.get('density_min')}–{pack.get('density_max')} kg/m³, {water}"
+    )
     if model == "ramp":
         w = (
             f"air from {weather.get('air_c_start')} °C to {weather.get('air_c_end')}"
@@ -248,7 +251,6 @@ def scenario_words(run) -> dict[str, str]:
         w = f"air temperature from {weather.get('file')}"
     else:
         w = "no weather (isothermal snow)"
-    thermal = s.get("thermal", {})
     if model != "off":
         w += (
             f"; snow initially at {thermal.get('snow_initial_c')} °C, inside "
