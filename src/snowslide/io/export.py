@@ -40,8 +40,8 @@ import numpy as np
 
 from snowslide.constants import EXPORT_FORMATS as FORMATS
 from snowslide.constants import MESH_FORMATS
-from snowslide.io.frames import load_frame
-from snowslide.io.runfolder import RunFolderError, frame_interval
+from snowslide.io.frames import load_frame, load_summary
+from snowslide.io.runfolder import RunFolderError, frame_clocks, frame_interval
 from snowslide.io.runfolder import check_run_dir as _check_run_dir
 from snowslide.progress import ProgressBar
 
@@ -172,7 +172,7 @@ def select_frames(
     if frames is not None:
         kept = kept[_frame_range(frames)]
     if clock == "dynamic":
-        dynamic = _dynamic_frames(run_dir, len(paths))
+        dynamic = _dynamic_frames(run_dir, paths)
         kept = [k for k in kept if dynamic[k]]
     if not kept:
         what = f"--frames {frames}" if frames is not None else ""
@@ -199,19 +199,17 @@ def _frame_range(text: str) -> slice:
     return slice(lo, hi)
 
 
-def _dynamic_frames(run_dir: Path, n: int) -> list[bool]:
-    """Per frame: written by the dynamic clock. A thaw run's timeline names
-    each frame's clock; a run without one (isothermal) has only that clock."""
-    import json
-
+def _dynamic_frames(run_dir: Path, paths: Sequence[Path]) -> list[bool]:
+    """Per frame: written by the dynamic clock (io.runfolder.frame_clocks; a
+    run without the two clocks, isothermal, has only that one)."""
     try:
-        summary = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
-        rows = summary.get("timeline") or []
+        summary = load_summary(run_dir)
     except (OSError, ValueError):
-        rows = []
-    if len(rows) == n and any("clock" in r for r in rows):
-        return [r.get("clock") == "dynamic" for r in rows]
-    return [True] * n
+        summary = {}
+    clocks = frame_clocks(paths, summary)
+    if clocks is None:
+        return [True] * len(paths)
+    return [c == "dynamic" for c in clocks]
 
 
 def _roof(run_dir: Path, formats: Sequence[str]) -> Any:

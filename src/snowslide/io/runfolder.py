@@ -6,6 +6,7 @@ from __future__ import annotations
 import tomllib
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from snowslide.constants import SCENARIO_FILE, SUMMARY_FILE
 from snowslide.io.frames import frame_paths, load_frame
@@ -44,3 +45,14 @@ def frame_interval(run_dir: Path, paths: Sequence[Path]) -> float:
         if len(paths) > 1:
             return float(load_frame(paths[1])["t"] - load_frame(paths[0])["t"])
         return 1.0 / 30.0
+
+
+def frame_clocks(
+    frames: Sequence[Path], summary: dict[str, Any]
+) -> list[str | None] | None:
+    """Each frame's clock ("slow"/"dynamic") from the timeline (one row a
+    frame), else None (a run without the two clocks: isothermal)."""
+    rows = summary.get("timeline") or []
+    if len(rows) != len(frames) or not any("clock" in r for r in rows):
+        return None
+    return [r.get("clock") for r in rows]

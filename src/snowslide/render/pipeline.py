@@ -21,7 +21,12 @@ import numpy as np
 from snowslide.io.frames import load_frame
 from snowslide.io.geometry import load_geometry, load_ground_kind
 from snowslide.io.guards import load_guards
-from snowslide.io.runfolder import RunFolderError, check_run_dir, frame_interval
+from snowslide.io.runfolder import (
+    RunFolderError,
+    check_run_dir,
+    frame_clocks,
+    frame_interval,
+)
 from snowslide.render import select
 from snowslide.render.camera import Camera, default_camera
 from snowslide.render.colour import (
@@ -170,7 +175,7 @@ def render_run(
     summary = _summary(run.path)
     releases = select.releases(summary)
     all_times = select.frame_times(run.frames, summary)
-    clocks = select.frame_clocks(run.frames, summary)
+    clocks = frame_clocks(run.frames, summary)
     release_t = [float(r["t"]) for r in releases]
     picked = select.select_frames(
         all_times, release_t, max_frames, stride,

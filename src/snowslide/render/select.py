@@ -210,16 +210,6 @@ def video_holds(times: Sequence[float], fps: float, max_hold: int) -> list[int]:
     return hold + [hold[-1] if hold else 1]
 
 
-def frame_clocks(
-    frames: Sequence[Path], summary: dict[str, Any]
-) -> list[str | None] | None:
-    """Each frame's clock from the timeline (one row a frame), else None."""
-    rows = summary.get("timeline") or []
-    if len(rows) != len(frames) or not any("clock" in r for r in rows):
-        return None
-    return [r.get("clock") for r in rows]
-
-
 def clock_label(t: float) -> str:
     """``h:mm:ss`` of a time [s]; hundredths when it falls between seconds (a
     dynamic frame): ``1:05:00``, ``1:05:00.33``."""
