@@ -24,8 +24,10 @@ from snowslide.simulate import run
 DEPTH, RHO, T0, AIR = 0.26, 350.0, -4.0, -4.0  # [m], [kg/m^3], [degC], [degC]
 
 
-def patch(r: float, extent: float, hours: float) -> Scenario:
-    """The pack at radius ``r`` [m] on a square ``extent`` [m] patch."""
+def patch(r: float, extent: float, hours: float, slow_frame: float = 60.0) -> Scenario:
+    """The pack at radius ``r`` [m] on a square ``extent`` [m] patch, run
+    ``hours``, a slow frame every ``slow_frame`` [s] (also the onset test's
+    pack: tests/e2e/test_onset_resolution.py)."""
     nz = 1 + round((DEPTH - 2.0 * r) / (2.0 * r * math.sqrt(2.0 / 3.0)))
     return Scenario().with_overrides({
         "snowpack.nx": round(extent / (2.0 * r)),
@@ -36,7 +38,7 @@ def patch(r: float, extent: float, hours: float) -> Scenario:
         "roof.material": "metal", "roof.length": 3.0, "roof.width": 3.0,
         "thermal.snow_initial_c": T0, "weather.model": "constant",
         "weather.air_c": AIR, "simulation.duration": hours * 3600.0,
-        "simulation.threads": 1, "output.slow_frame_interval": 60.0,
+        "simulation.threads": 1, "output.slow_frame_interval": slow_frame,
     })  # fmt: skip
 
 

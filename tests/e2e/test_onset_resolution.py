@@ -17,32 +17,25 @@ of a particle still near -3 C at its top: the onsets were none in 24 h,
 
 from __future__ import annotations
 
-import math
+import importlib.util
+from pathlib import Path
 
 import pytest
 
-from snowslide.config import Scenario
 from snowslide.simulate import run
 
-DEPTH, RHO, T0, AIR = 0.26, 350.0, -4.0, -4.0  # [m], [kg/m^3], [degC], [degC]
+BENCH = Path(__file__).parents[2] / "benchmarks" / "onset_resolution.py"
 EXTENT = 1.2  # [m] the patch's side
 HOURS = 12.0  # the onsets are near 6.6 h
+SLOW_FRAME = 600.0  # [s] fewer frames than the benchmark's 60 s, the same onsets
 
 
-def patch(r: float) -> Scenario:
-    """The pack at radius ``r`` [m] (module docstring)."""
-    nz = 1 + round((DEPTH - 2.0 * r) / (2.0 * r * math.sqrt(2.0 / 3.0)))
-    return Scenario().with_overrides({
-        "snowpack.nx": round(EXTENT / (2.0 * r)),
-        "snowpack.ny": round(EXTENT / (math.sqrt(3.0) * r)),
-        "snowpack.nz": nz, "snowpack.radius": r, "snowpack.jitter": 0.0,
-        "snowpack.eave_gap": 0.5, "snowpack.density_min": RHO,
-        "snowpack.density_max": RHO, "roof.pitch_deg": 40.0,
-        "roof.material": "metal", "roof.length": 3.0, "roof.width": 3.0,
-        "thermal.snow_initial_c": T0, "weather.model": "constant",
-        "weather.air_c": AIR, "simulation.duration": HOURS * 3600.0,
-        "output.slow_frame_interval": 600.0,
-    })  # fmt: skip
+def patch(r: float):
+    """The pack at radius ``r`` [m]: the benchmark's (module docstring)."""
+    spec = importlib.util.spec_from_file_location("onset_resolution", BENCH)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    return bench.patch(r, EXTENT, HOURS, slow_frame=SLOW_FRAME)
 
 
 def onset_of(r: float, tmp_path) -> float:
