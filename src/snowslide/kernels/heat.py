@@ -109,7 +109,14 @@ def heat_substeps(n_sub, h, i, j, g, side, g_cell, ha, air_c, sun, ua, beneath,
             q_air = ha[p] * (air_c - temp[p]) + sun[p]
             if side[p] == SIDE_ROOF:
                 into, melt, contact[p] = profile_step(
-                    p, h, q[p] + q_air, 0.0, ua[p], beneath[p], g_cell[p], mass[p],
+                    p,
+                    h,
+                    q[p] + q_air,
+                    0.0,
+                    ua[p],
+                    beneath[p],
+                    g_cell[p],
+                    mass[p],
                     cells,
                 )
                 boundary = q_air + into + melt

@@ -95,9 +95,7 @@ def law_constants(
         freeze = np.ones(len(r))
     else:
         freeze = freeze_strength_scale(temperature)
-    return LawConstants(
-        **out, adhesion=adhesion_force(stress, r), freeze_scale=freeze
-    )
+    return LawConstants(**out, adhesion=adhesion_force(stress, r), freeze_scale=freeze)
 
 
 def _bond_constants(model, sl: slice, density, moisture, refrozen) -> dict:
