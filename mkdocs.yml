@@ -52,6 +52,7 @@ nav:
       - Calibration and the lab: calibration.md
       - Pictures and exports: exports.md
       - Performance: performance.md
+      - A GPU backend (design note): gpu.md
   - The design:
       - Design: design.md
       - The laws: laws.md
