@@ -11,6 +11,7 @@ __all__ = [
     "FRAME_KEYS",
     "frame_path",
     "frame_paths",
+    "load_arrays",
     "load_frame",
     "load_frames",
     "load_summary",

@@ -237,6 +237,38 @@ def load_frame(path: str | Path) -> Frame:
     return decode_frame(raw, path)
 
 
+def load_arrays(path: str | Path, names: tuple[str, ...] | list[str]) -> Frame:
+    """Only the arrays ``names`` of one frame (either format), as
+    :func:`load_frame` returns them; an ``.npz`` is a zip, so the frame's
+    other arrays are not read (for the analyses that follow one or two arrays
+    through every frame). A name the frame lacks raises :class:`MissingArray`."""
+    with np.load(path, allow_pickle=False) as data:
+        version_2 = "format" in data.files
+        held = [str(k) for k in data["fields"]] + ["t"] if version_2 else data.files
+        for name in names:
+            if name not in held:
+                raise MissingArray(
+                    f"{path}: the frame has no {name!r} (it holds "
+                    f"{', '.join(held)}; the run's output.fields chose them)"
+                )
+        frame = Frame({}, path)
+        for name in names:
+            if not version_2:  # format 1: the arrays as they are
+                frame[name] = data[name]
+            elif name in CONSTANT:
+                frame[name] = _constant(path, name)
+            elif name in FLAGS:
+                bits, n = data[f"{name}_bits"], int(data[f"{name}_n"])
+                frame[name] = np.unpackbits(bits, count=n).astype(bool)
+            elif name in FLOATS:
+                frame[name] = data[name].astype(np.float64)
+            elif name == "fragment":
+                frame[name] = data[name].astype(np.int32)
+            else:
+                frame[name] = data[name]
+    return frame
+
+
 def load_frames(run_dir: str | Path) -> list[Frame]:
     """Every frame of a run folder, in order: one dict of arrays a frame.
 
