@@ -7,10 +7,10 @@ block breaks up (``physics.ground``: the State's ground_dent). Frames do not
 carry that dent; they carry each particle's centre and radius, from which it
 is read here: wherever a particle's sphere bottom ``z - r`` has been below
 ``z = 0`` by more than :data:`DENT_THRESHOLD`, the cover under it is pushed
-down to the sphere's lower surface (over the disc of radius ``sqrt(r^2 - (r -
-d)^2)`` where the sphere is sunk ``d <= r`` into it, the whole ``r`` deeper).
-The field is the deepest over every frame up to the one drawn, less the
-cover's spikes between particles (:func:`_level`). What it
+down to the sphere's lower surface, over the disc of radius ``sqrt(r^2 -
+(r - d)^2)`` of a sphere sunk ``d <= r`` into it (of radius ``r`` where it
+is sunk deeper). The field is the deepest over every frame up to the one
+drawn, less the cover's spikes between particles (:func:`_level`). What it
 cannot tell from the frames: the elastic part of a particle's sinking, which
 springs back when it leaves (at most the cover's yield force over its
 stiffness, 9 mm for a default particle), is drawn as dent too, and a particle
@@ -47,7 +47,7 @@ CELLS_PER_RADIUS = 1.5
 # everywhere is that one: a deposit creeping a fraction of a millimetre a
 # frame would make each frame a new field (a new USD sample) to no eye
 DENT_RESOLUTION = 0.001
-MAX_NODES = 1 << 22  # a larger deposit takes coarser cells (16 MB a field)
+MAX_NODES = 1 << 22  # a larger deposit takes coarser cells (32 MB a field)
 BORDER = 2  # flat nodes kept round the dents, so the field's rim is level
 BATCH = 1 << 15  # spheres stamped at once (their (P, k, k) temporaries)
 
@@ -160,21 +160,23 @@ def dent_fields(
         new = sunk(x, radius) & (stamped != x).any(axis=1)
         stamped[new] = x[new]
         stamps.append((x[new], radius[new]))
-    grid = _grid([s for s in stamps if len(s[0])])  # with the median radius
+    grid = _grid([s for s in stamps if len(s[0])])
+    if grid is None:
+        return [None] * len(at)
+    origin, cell, shape, r_median = grid
     fields: dict[int, DentField | None] = {}
     wanted = set(at)
-    height = None if grid is None else np.zeros(grid[2])
-    shown = None if height is None else height.copy()  # the field published
+    height = np.zeros(shape)
+    shown = height.copy()  # the heights of the field last published
     field: DentField | None = None
     for k, (x, radius) in enumerate(stamps):
         if len(x):
-            assert grid is not None and height is not None
-            stamp(height, grid[0], grid[1], x, radius)
-        if k in wanted and height is not None and shown is not None:
+            stamp(height, origin, cell, x, radius)
+        if k in wanted:
             if (height < shown - DENT_RESOLUTION).any() or (
                 field is None and (height < 0).any()
             ):
-                field = _cropped(height, *grid[:2], grid[3])  # type: ignore[index]
+                field = _cropped(height, origin, cell, r_median)
                 shown[...] = height
             fields[k] = field
     return [fields.get(k) for k in at]
