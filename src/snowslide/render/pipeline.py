@@ -2,7 +2,9 @@
 timeline.
 
 Every frame is one job (load, mesh, write PLY, write the POV-Ray scene, run
-POV-Ray single-threaded); jobs run in a process pool over all cores.
+POV-Ray single-threaded); jobs run in a process pool over all cores. The snow
+cover's dents (analysis.dents) are read from the frames once, before the
+jobs, and each job takes its frame's.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from snowslide.analysis.dents import DentField, run_dents
 from snowslide.io.frames import load_frame
 from snowslide.io.geometry import load_geometry, load_ground_kind
 from snowslide.io.guards import load_guards
@@ -86,6 +89,8 @@ class FrameJob:
     povray: str | None  # None: matplotlib preview
     threads: int = 1
     color: str = "snow"  # "snow", or a field of render.colour.SCALES
+    ground: str | None = None  # the ground's kind where the frame draws it
+    dents: DentField | None = None  # its snow cover's dents (with ground)
 
 
 @dataclass
@@ -123,7 +128,8 @@ def render_job(job: FrameJob) -> FrameDone:
         rgb = None if coloured is None else coloured[0].colours(coloured[1])
         render_preview(mesh, job.roof, job.camera, png, job.width, job.height, rgb)
     else:
-        text = povray.frame_text(mesh, coloured)
+        ground = "" if job.ground is None else povray.ground_text(job.ground, job.dents)
+        text = povray.frame_text(mesh, coloured, ground)
         povray.render_pov(text, png, job.width, job.height, job.povray, job.threads)
     return FrameDone(png, float(frame["t"]), t1 - t0, time.perf_counter() - t1)
 
@@ -191,8 +197,13 @@ def render_run(
     out = run.path / RENDER_DIR
     out.mkdir(exist_ok=True)
     camera = default_camera(run.roof, aspect=width / height)
+    # the ground moves into each frame only where a frame has dents
+    dents = [None] * len(picked) if preview else run_dents(run.path, picked,
+                                                           run.ground)  # fmt: skip
+    dented = any(d is not None for d in dents)
     povray.write_scene(out, run.roof, camera, width / height, run.ground,
-                       guards=load_guards(run.path))  # fmt: skip
+                       guards=load_guards(run.path),
+                       ground_in_scene=not dented)  # fmt: skip
     # a coarse mesh for previews: one voxel a particle radius
     preview_voxel = (
         float(np.median(load_frame(frames[0])["radius"])) if preview else None
@@ -217,8 +228,10 @@ def render_run(
             exe,
             threads,
             color,
+            run.ground if dented else None,
+            d,
         )
-        for p in frames
+        for p, d in zip(frames, dents, strict=True)
     ]
     results = _run_jobs(jobs, workers, progress)
     pngs, times = [r.png for r in results], [r.t for r in results]

@@ -2,7 +2,14 @@
 then POV-Ray).
 
 A frame's scene is ``scene.inc`` (sky, light, ground, house, roof, camera:
-the same for every frame) plus the frame's snow as a ``mesh2``. POV-Ray's
+the same for every frame) plus the frame's snow as a ``mesh2``. Where the snow
+has dented the ground's snow cover (analysis.dents) in a rendered frame, the
+ground is no longer the same for every frame: ``scene.inc`` then leaves it
+out and each frame draws its own (:func:`ground_text`: the plane, and the
+dented cover as a mesh once there are dents), because POV-Ray can neither
+remove nor clip an object an included file has declared, and a plane at
+z = 0 would hide the dents below it; a run without dents keeps its ground in
+``scene.inc``, as before. POV-Ray's
 default I/O policy only reads and writes the current folder (and /tmp, $HOME),
 so POV-Ray runs inside ``DIR/render`` with plain file names.
 """
@@ -17,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from snowslide.analysis.dents import DentField, dent_mesh
 from snowslide.io.frames import write_atomic
 from snowslide.render.camera import Camera, house_box
 from snowslide.render.colour import ColourScale, texture_list_text
@@ -165,24 +173,56 @@ def sun_positions(roof: RoofGeometry) -> dict[str, str]:
 
 
 def scene_text(
-    roof: RoofGeometry, camera: Camera, aspect: float, ground: str = "snow"
-) -> str:
+    roof: RoofGeometry, camera: Camera, aspect: float, ground: str = "snow",
+    ground_in_scene: bool = True,
+) -> str:  # fmt: skip
     """``scene.inc``: everything but the snow; ``ground``: the ground's kind
-    (a snow cover or paving)."""
+    (a snow cover or paving); ``ground_in_scene`` False: without the ground,
+    which each frame then draws (:func:`ground_text`)."""
     sky = _SKY_AND_LIGHT
     for key, value in sun_positions(roof).items():
         sky = sky.replace(key, value)
+    head = "// snowslide: static scene (sky, light, ground, house, roof, camera)\n"
+    if not ground_in_scene:
+        head = (
+            "// snowslide: static scene (sky, light, house, roof, camera; each\n"
+            "// frame draws the ground, its snow cover dented by the snow)\n"
+        )
     return (
-        "// snowslide: static scene (sky, light, ground, house, roof, camera)\n"
-        "#version 3.7;\n"
+        head + "#version 3.7;\n"
         "global_settings { assumed_gamma 1.0 max_trace_level 6 }\n"
         + _MATERIALS.replace("<GLINT_CELL>", f"{GLINT_CELL:g}").replace(
             "<GLINT_LEVEL>", f"{1.0 - GLINT_FRACTION:g}"
         )
         + sky
         + camera_text(camera, aspect)
-        + f"plane {{ z, 0 texture {{ {GROUND_TEXTURES[ground]} }} }}\n"
+        + (ground_text(ground) if ground_in_scene else "")
         + house_text(roof)
+    )
+
+
+def ground_text(ground: str = "snow", dents: DentField | None = None) -> str:
+    """The ground: the plane z = 0 in the texture of its kind ``ground``.
+
+    dents : the snow cover's dents (analysis.dents): the plane is clipped
+            away over their rectangle but for half a cell at its rim (the
+            rectangle's rim is level, so plane and mesh overlap there
+            without a gap) and the cover inside is a ``mesh2`` of the same
+            texture, which is a function of the world position, so the two
+            meet unseen. None: the plane alone, the old scene's text.
+    """
+    texture = GROUND_TEXTURES[ground]
+    if dents is None:
+        return f"plane {{ z, 0 texture {{ {texture} }} }}\n"
+    (x0, y0), (x1, y1) = dents.corners
+    inset = 0.5 * dents.cell
+    lo = _vec((x0 + inset, y0 + inset, -1.0))
+    hi = _vec((x1 - inset, y1 - inset, 1.0))
+    return (
+        "// the snow cover, dented where the snow pressed into it\n"
+        f"plane {{ z, 0 texture {{ {texture} }}\n"
+        f"  clipped_by {{ box {{ {lo}, {hi} inverse }} }} }}\n"
+        + mesh2_text(dent_mesh(dents), texture=texture)
     )
 
 
@@ -234,10 +274,18 @@ def mesh2_text(
 
 
 def frame_text(
-    mesh: Mesh, vertex_colour: tuple[ColourScale, NDArray[np.float64]] | None = None
+    mesh: Mesh,
+    vertex_colour: tuple[ColourScale, NDArray[np.float64]] | None = None,
+    ground: str = "",
 ) -> str:
-    """One frame's scene: ``scene.inc`` and the snow (see :func:`mesh2_text`)."""
-    return f'#include "{SCENE_INC}"\n' + mesh2_text(mesh, vertex_colour=vertex_colour)
+    """One frame's scene: ``scene.inc``, ``ground`` (the frame's own ground,
+    :func:`ground_text`, where scene.inc has none) and the snow (see
+    :func:`mesh2_text`)."""
+    return (
+        f'#include "{SCENE_INC}"\n'
+        + ground
+        + mesh2_text(mesh, vertex_colour=vertex_colour)
+    )
 
 
 GUARD_THICKNESS = 0.008  # [m] a guard plate drawn as a box this thick
@@ -269,8 +317,9 @@ def guards_text(guards: GuardSet) -> str:
 def write_scene(
     render_dir: Path, roof: RoofGeometry, camera: Camera, aspect: float,
     ground: str = "snow", guards: GuardSet | None = None,
+    ground_in_scene: bool = True,
 ):  # fmt: skip
-    text = scene_text(roof, camera, aspect, ground)
+    text = scene_text(roof, camera, aspect, ground, ground_in_scene)
     text += guards_text(guards) if guards is not None else ""
     write_atomic(render_dir / SCENE_INC, lambda fh: fh.write(text), binary=False)
 
