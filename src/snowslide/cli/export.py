@@ -22,6 +22,7 @@ def _error(message: str) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
+    from snowslide.analysis.dents import ground_meshes
     from snowslide.io.export import ExportError, describe, export
 
     try:
@@ -35,6 +36,7 @@ def cmd_export(args: argparse.Namespace) -> int:
             voxel_size=args.voxel_size,
             smooth=args.smooth,
             progress=not args.quiet,
+            ground_dents=ground_meshes,  # the USD's ground shows the dents
         )
     except ExportError as exc:
         return _error(str(exc))

@@ -26,7 +26,10 @@ codes a second: real time, the slow clock's hours between releases cut out);
 otherwise a frame's code is its frame number. Each frame's simulated time is
 in the USD as data either way. The roof (a
 mesh roof: the whole house) is written once per format from the run's
-geometry, in the snow's world frame (``io.roof_mesh``).
+geometry, in the snow's world frame (``io.roof_mesh``). The USD's ground
+shows the snow cover's dents when the caller passes ``ground_dents``
+(analysis.dents.ground_meshes, as ``snowslide export`` does: io reads and
+writes, analysis computes, and analysis reads through io).
 """
 
 from __future__ import annotations
@@ -102,6 +105,7 @@ def export(
     voxel_size: float | None = None,
     smooth: int = 0,
     progress: bool = False,
+    ground_dents: Callable[[Path, list[int]], list[Any]] | None = None,
 ) -> dict[str, Any]:
     """Export every ``stride``-th frame of a run (of ``frames`` "A:B" and
     ``clock`` "all" or "dynamic": module docstring) into ``formats``.
@@ -110,6 +114,9 @@ def export(
              ``"default"`` uses ``snowslide.surface.extract(frame, voxel_size,
              smooth, chunks=True)``; ``None`` writes no surfaces (vtk and usd then hold
              particles only; ply and obj refuse).
+    ground_dents : ``(run_dir, frame numbers) -> [Mesh or None]``, the snow
+             cover's dented surface after each frame, for the USD's ground
+             (analysis.dents.ground_meshes); None: a flat ground.
     Returns: ``{"frames": n, "outputs": {fmt: [paths]}, "seconds": {...}}``
              with the wall time of each format, of reading and of meshing [s].
     """
@@ -129,7 +136,7 @@ def export(
         wanted = ", ".join(f for f in formats if f in MESH_FORMATS)
         raise ExportError(f"--format {wanted} needs surface meshes (not --no-surface)")
     writers = _writers(run_dir, formats, stride, interval, _roof(run_dir, formats),
-                       codes)  # fmt: skip
+                       codes, ground_dents)  # fmt: skip
     seconds = {name: 0.0 for name in writers} | {"read": 0.0, "surface": 0.0}
     needs_mesh = mesher is not None and any(w.needs_mesh for w in writers.values())
     with ProgressBar("exporting", "frames", enabled=progress) as bar:
@@ -228,6 +235,7 @@ def _roof(run_dir: Path, formats: Sequence[str]) -> Any:
 def _writers(
     run_dir: Path, formats: Sequence[str], stride: int, interval: float,
     roof: Any = None, codes: dict[int, float] | None = None,
+    ground_dents: Callable[[Path, list[int]], list[Any]] | None = None,
 ) -> dict[str, Any]:  # fmt: skip
     """One writer per output (csv and parquet share one), in ``formats`` order."""
     writers: dict[str, Any] = {}
@@ -248,7 +256,8 @@ def _writers(
 
                 writers[name] = UsdWriter(run_dir, fps=1.0 / interval, roof=roof,
                                           ground=load_ground_kind(run_dir),
-                                          codes=codes)  # fmt: skip
+                                          codes=codes,
+                                          ground_dents=ground_dents)  # fmt: skip
             elif name in MESH_FORMATS:
                 from snowslide.io.meshes import MeshSequenceWriter
 

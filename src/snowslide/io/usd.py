@@ -32,7 +32,14 @@ deactivated or hidden on its own)::
                          the same primvars and subsets
     /Run/Ground          UsdGeom.Mesh    a quad at z = 0 covering the roof
                          and every particle of every frame, 2 m beyond;
-                         bound to /Run/Looks/Ground
+                         bound to /Run/Looks/Ground. Where the snow dents
+                         the ground's snow cover (``ground_dents``, the
+                         export's: analysis.dents.ground_meshes), four
+                         quads round the dents' rectangle and the dented
+                         cover inside it, with time-sampled points,
+                         normals and extent (one topology for every frame;
+                         flat before the first dent, then as deep as the
+                         snow has pressed it by each frame)
     /Run/Looks/Snow      UsdPreviewSurface: white-blue diffuse, roughness 0.6
 
 Time code = the run's frame number (``frames/frame_NNNNN.npz``), and
@@ -52,6 +59,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -93,10 +101,14 @@ class UsdWriter:
     def __init__(
         self, run_dir: str | Path, fps: float, roof: Any = None, ground: str = "snow",
         codes: dict[int, float] | None = None,
+        ground_dents: Callable[[Path, list[int]], list[Any]] | None = None,
     ) -> None:  # fmt: skip
         """roof   : the run's ``io.roof_mesh.RoofMesh`` (None: no /Run/House)
         ground : the ground's kind ("snow", "rigid"), for its look
-        codes  : frame number -> its time code (default: the frame number)"""
+        codes  : frame number -> its time code (default: the frame number)
+        ground_dents : ``(run_dir, frame numbers) -> [Mesh or None]``, the
+                 snow cover's dented surface after each frame, all of one
+                 topology (analysis.dents.ground_meshes); None: a flat ground"""
         Sdf, Usd, UsdGeom, Vt = _pxr()
         from pxr import UsdShade
 
@@ -139,6 +151,8 @@ class UsdWriter:
         self._lo = np.full(2, np.inf)
         self._hi = np.full(2, -np.inf)
         self._ground = ground
+        self._run_dir = Path(run_dir)
+        self._ground_dents = ground_dents
         if roof is not None:
             _define_house(stage, roof)
             self._grow(np.asarray(roof.vertices))
@@ -225,7 +239,15 @@ class UsdWriter:
         prim.SetCustomDataByKey("snowslide:frame_times", Vt.DoubleArray(self.times))
         prim.SetCustomDataByKey("snowslide:frame_codes", Vt.IntArray(self.codes))
         prim.SetCustomDataByKey("snowslide:frame_numbers", Vt.IntArray(self.numbers))
-        if np.isfinite(self._lo).all():
+        dents = None
+        if self._ground_dents is not None and self.numbers:
+            dents = self._ground_dents(self._run_dir, self.numbers)
+        if dents is not None and any(m is not None for m in dents):
+            samples = list(zip(self.codes, dents, strict=True))
+            _define_dented_ground(self.stage, self._lo - GROUND_MARGIN,
+                                  self._hi + GROUND_MARGIN, self._ground,
+                                  samples)  # fmt: skip
+        elif np.isfinite(self._lo).all():
             _define_ground(self.stage, self._lo - GROUND_MARGIN,
                            self._hi + GROUND_MARGIN, self._ground)  # fmt: skip
         layer = self.stage.GetRootLayer()
@@ -333,6 +355,67 @@ def _define_ground(stage: Any, lo: np.ndarray, hi: np.ndarray, kind: str) -> Any
     mesh.CreateNormalsAttr(Vt.Vec3fArray([(0.0, 0.0, 1.0)]))
     mesh.SetNormalsInterpolation(UsdGeom.Tokens.constant)
     mesh.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.array([v.min(0), v.max(0)])))
+    rgb = GROUND_RGB.get(kind, GROUND_RGB["snow"])
+    look = _preview_material(stage, "Ground", rgb, Sdf, UsdShade, 0.8)
+    UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(look)
+    return mesh
+
+
+def _define_dented_ground(
+    stage: Any, lo: np.ndarray, hi: np.ndarray, kind: str,
+    samples: list[tuple[int, Any]],
+) -> Any:  # fmt: skip
+    """``/Run/Ground`` with the snow cover's dents: ``samples`` are (time
+    code, Mesh or None: no dent yet) in code order, the meshes of one
+    topology (module docstring). Four level quads fill the plan box
+    ``lo``..``hi`` [m] (widened to hold the dents) round the meshes'
+    rectangle; points, normals and extent are sampled where they change
+    (and again at the last code before a change, so nothing blends across
+    frames that held still)."""
+    from pxr import Sdf, UsdGeom, UsdShade, Vt
+
+    shape = next(m for _, m in samples if m is not None)
+    (x0, y0), (x1, y1) = shape.vertices[:, :2].min(0), shape.vertices[:, :2].max(0)
+    X0, Y0 = np.minimum(lo, (x0, y0))
+    X1, Y1 = np.maximum(hi, (x1, y1))
+    ring = np.array(
+        [[X0, Y0], [X1, Y0], [X1, y0], [X0, y0], [X0, y1], [X1, y1], [X1, Y1],
+         [X0, Y1], [X0, y0], [x0, y0], [x0, y1], [X0, y1], [x1, y0], [X1, y0],
+         [X1, y1], [x1, y1]]
+    )  # fmt: skip  # below, above, left and right of the rectangle
+    ring = np.column_stack([ring, np.zeros(len(ring))])
+    n_ring = len(ring)
+    mesh = UsdGeom.Mesh.Define(stage, "/Run/Ground")
+    mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+    mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+    counts = np.concatenate([np.full(4, 4), np.full(len(shape.faces), 3)])
+    indices = np.concatenate([np.arange(n_ring), n_ring + shape.faces.ravel()])
+    mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(counts.astype(np.int32)))
+    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(indices.astype(np.int32)))
+    mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+    up = np.tile([0.0, 0.0, 1.0], (n_ring, 1))
+    level = (np.column_stack([shape.vertices[:, :2], np.zeros(len(shape.vertices))]),
+             np.tile([0.0, 0.0, 1.0], (len(shape.vertices), 1)))  # fmt: skip
+    points, normals, extent = (mesh.CreatePointsAttr(), mesh.CreateNormalsAttr(),
+                               mesh.CreateExtentAttr())  # fmt: skip
+
+    def put(m: Any, code: float) -> None:
+        v, n = level if m is None else (m.vertices, m.normals)
+        p = np.concatenate([ring, v]).astype(np.float32)
+        points.Set(Vt.Vec3fArray.FromNumpy(p), code)
+        normals.Set(Vt.Vec3fArray.FromNumpy(np.concatenate([up, n]).astype(
+            np.float32)), code)  # fmt: skip
+        extent.Set(Vt.Vec3fArray.FromNumpy(np.array([p.min(0), p.max(0)])), code)
+
+    held, since, until = samples[0][1], samples[0][0], samples[0][0]
+    put(held, since)
+    for code, m in samples[1:]:
+        if m is not held:  # one Mesh object a field: analysis.dents
+            if until != since:
+                put(held, until)
+            put(m, code)
+            held, since = m, code
+        until = code
     rgb = GROUND_RGB.get(kind, GROUND_RGB["snow"])
     look = _preview_material(stage, "Ground", rgb, Sdf, UsdShade, 0.8)
     UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(look)
