@@ -28,10 +28,29 @@ STRIP = {
 }  # fmt: skip
 
 
-@pytest.fixture(scope="module")
-def default_run(tmp_path_factory) -> Path:
+# CI runs the default scene coarser (the issue's allowance: "CI may run it
+# coarser with an override"): r = 10 cm in two layers, 4,620 particles of
+# the same house, roof, snow and thaw, for 38 % of the full scene's particle
+# steps (its slow clock takes the same steps at any resolution). Its strip
+# lets go later (5.37 h, against 4.53 h at r = 7.5 cm: the two layers hold
+# 10 % less snow, so the strip holds it to a warmer air, benchmarks/LOG.md);
+# the contract below holds at both. The full scene: the slow test below.
+COARSE = {
+    "snowpack.radius": 0.1, "snowpack.nx": 44, "snowpack.ny": 29,
+    "snowpack.nz": 2,
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module", params=[
+    pytest.param("coarse", id="coarse"),
+    pytest.param("full", id="full", marks=pytest.mark.slow),
+])  # fmt: skip
+def default_run(request, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("thaw") / "run"
-    run(None, out=out)  # the default scene: scenarios/default.toml
+    scenario = Scenario.default()  # scenarios/default.toml
+    if request.param == "coarse":
+        scenario = scenario.with_overrides(COARSE)
+    run(scenario, out=out)
     return out
 
 
