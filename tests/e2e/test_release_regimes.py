@@ -7,6 +7,8 @@ until they break."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -255,3 +257,28 @@ def test_c_a_pull_beyond_the_ridge_breaks_it(gable_runs):
     assert int((~face1).sum()) in sizes  # all of face 0, cut at the ridge
     t_end, k, on0, on1 = rows[-1]
     assert k == 0 and on0 <= 0.1 and on1 == 1.0
+
+
+@pytest.mark.slow  # 5-10 minutes: 5,984 particles for 8 h of thaw
+def test_dormer_house_lets_go_block_after_block(tmp_path):
+    """A house whose faces differ lets go block after block: the gable with a
+    dormer (scenarios/gable_dormer.toml), whose south face's snow the dormer
+    and its two valleys cut and hold. Nothing is off the roof at t = 0 or
+    before the first release; the releases come at >= 3 distinct seconds
+    (measured: the north face whole at 5.17 h, the south face in 11 blocks
+    at 5.38 h, the dormer's last snow at 6.52 h) and the first of them takes
+    less than 60 % of the snow (51 %: the north face); >= 80 % is off the
+    roof at 8 h."""
+    root = Path(__file__).resolve().parents[2]
+    scenario = Scenario.from_toml(root / "scenarios" / "gable_dormer.toml")
+    summary = run(scenario.with_overrides({"simulation.threads": 1}),
+                  out=tmp_path / "run")  # fmt: skip
+    first = load_frame(frame_paths(tmp_path / "run")[0])
+    assert first["on_roof"].all()
+    releases = summary["releases"]
+    assert len({round(r["t"]) for r in releases}) >= 3, releases
+    mass = float(first["mass"].sum())
+    assert releases[0]["mass"] < 0.6 * mass
+    before = [e for e in summary["timeline"] if e["t"] < releases[0]["t"]]
+    assert before[-1]["released_kg"] <= 0.3 * mass  # the first block leaving
+    assert summary["fraction_off_roof"] >= 0.8
