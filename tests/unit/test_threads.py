@@ -1,14 +1,31 @@
-"""simulation.threads = 0 picks all cores or one, whichever steps faster now."""
+"""simulation.threads = 0 picks all cores or one, whichever steps faster now.
+
+The stepping calls are fakes that take per_step[threads] seconds a step on a
+virtual clock (simulate.threads reads time.perf_counter): a real sleep of a
+few tens of microseconds overshoots by a millisecond on a loaded machine and
+would time the wrong count."""
 
 from __future__ import annotations
 
 import os
-import time
 
 import numba
 import pytest
 
 from snowslide.simulate import threads as th
+
+
+class VirtualClock:
+    """time.perf_counter for simulate.threads: advanced by the fake steps."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def perf_counter(self) -> float:
+        return self.now
+
+
+CLOCK = VirtualClock()
 
 
 def fake_step(per_step: dict[int, float], calls: list[int]):
@@ -17,14 +34,15 @@ def fake_step(per_step: dict[int, float], calls: list[int]):
     def step(n: int) -> int:
         count = numba.get_num_threads()
         calls.append(count)
-        time.sleep(per_step[count] * n)
+        CLOCK.now += per_step[count] * n
         return 0
 
     return step
 
 
 @pytest.fixture
-def restore_threads():
+def restore_threads(monkeypatch):
+    monkeypatch.setattr(th, "time", CLOCK)
     before = numba.get_num_threads()
     yield
     numba.set_num_threads(before)
@@ -75,7 +93,7 @@ def counted_step(per_step: dict[int, float], steps: dict[int, int]):
     def step(n: int) -> int:
         count = numba.get_num_threads()
         steps[count] = steps.get(count, 0) + n
-        time.sleep(per_step[count] * n)
+        CLOCK.now += per_step[count] * n
         return 0
 
     return step
