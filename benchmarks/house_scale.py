@@ -14,6 +14,16 @@ Prints the particle count, the wall time and its split between the two
 clocks, the peak resident memory per particle, the frames' bytes on disk and
 the releases. A coarser ``--radius`` gives the same house with fewer
 particles (0.075: about 20,000), to measure how the cost grows.
+
+    .venv/bin/python benchmarks/house_scale.py --sweep DIR [--radius R]
+        [--hours H] [--pitches 30,40,50] [--materials metal,pvc]
+
+writes instead the same house as a sweep (docs/hazard.md): DIR/house.toml
+(the house at 40 degrees), DIR/runs.csv (one row per pitch and material:
+the pitch, the slope length that keeps the house 8 m deep in plan, the
+lattice rows that cover it, the material) and DIR/sweep.toml, for
+``snowslide sweep DIR/sweep.toml --out OUT`` on a local Dask cluster or an
+existing scheduler (``--scheduler``).
 """
 
 from __future__ import annotations
@@ -35,26 +45,51 @@ PITCH, DEPTH, EAVE_HEIGHT = 40.0, 0.4, 5.0  # [deg], [m] of snow, [m]
 EAVE_GAP = 0.1  # [m] the pack's lower edge up from the eave
 
 
-def house(radius: float, hours: float, threads: int) -> Scenario:
+def slope(radius: float, pitch: float) -> tuple[float, int]:
+    """(eave-to-ridge length along the slope [m], lattice rows up it) of the
+    house's roof at ``pitch`` [deg]: 8 m deep in plan at any pitch; each
+    face's lattice reaches a few rows past the ridge, so the two faces'
+    packs are cut there and bonded across it."""
+    run_plan = HOUSE_DEEP / 2 + OVERHANG  # [m] eave to ridge in plan
+    length = run_plan / math.cos(math.radians(pitch))
+    dy, _, _ = lattice_steps("hcp", radius)
+    return round(length, 6), math.ceil((length - EAVE_GAP) / dy) + 3
+
+
+def house(radius: float, hours: float, threads: int, pitch: float = PITCH) -> Scenario:
     """The house scenario at particle radius ``radius`` [m]."""
     width = HOUSE_ALONG + 2 * OVERHANG  # [m] along the eave
-    run_plan = HOUSE_DEEP / 2 + OVERHANG  # [m] eave to ridge in plan
-    length = run_plan / math.cos(math.radians(PITCH))  # along the slope
-    dy, dz, _ = lattice_steps("hcp", radius)
+    length, ny = slope(radius, pitch)
+    _, dz, _ = lattice_steps("hcp", radius)
     nx = int((width - 0.2) / (2 * radius))
-    # each face's lattice reaches a few rows past the ridge, so the two
-    # faces' packs are cut there and bonded across it
-    ny = math.ceil((length - EAVE_GAP) / dy) + 3
     nz = max(2, round((DEPTH - 2 * radius) / dz) + 1)
     base = Scenario.from_toml(ROOT / "scenarios" / "default.toml")
     return base.with_overrides({
-        "roof.width": round(width, 6), "roof.length": round(length, 6),
-        "roof.pitch_deg": PITCH, "roof.eave_height": EAVE_HEIGHT,
+        "roof.width": round(width, 6), "roof.length": length,
+        "roof.pitch_deg": pitch, "roof.eave_height": EAVE_HEIGHT,
         "roof.overhang": OVERHANG,
         "snowpack.radius": radius, "snowpack.nx": nx, "snowpack.ny": ny,
         "snowpack.nz": nz, "snowpack.eave_gap": EAVE_GAP,
         "simulation.duration": hours * 3600.0, "simulation.threads": threads,
     })  # fmt: skip
+
+
+def write_sweep(folder: Path, radius: float, hours: float, pitches, materials):
+    """DIR/house.toml, DIR/runs.csv and DIR/sweep.toml (module docstring)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    # threads = 1: a sweep's worker gives each run its share of the cores
+    (folder / "house.toml").write_text(house(radius, hours, 1).to_toml(), "utf-8")
+    rows = ["roof.pitch_deg,roof.length,snowpack.ny,roof.material"]
+    for pitch in pitches:
+        length, ny = slope(radius, pitch)
+        rows += [f"{pitch:g},{length},{ny},{m}" for m in materials]
+    (folder / "runs.csv").write_text("\n".join(rows) + "\n", "utf-8")
+    (folder / "sweep.toml").write_text(
+        f"# the house of benchmarks/house_scale.py (r = {radius:g} m, {hours:g} h of\n"
+        f"# thaw) over pitch and roof material: {len(rows) - 1} runs\n"
+        'base = "house.toml"\ntable = "runs.csv"\n', "utf-8")  # fmt: skip
+    print(f"{folder}/sweep.toml: {len(rows) - 1} runs; snowslide sweep "
+          f"{folder}/sweep.toml --out OUT")  # fmt: skip
 
 
 def main() -> None:
@@ -63,7 +98,15 @@ def main() -> None:
     ap.add_argument("--hours", type=float, default=12.0)
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--sweep", type=Path, default=None, metavar="DIR")
+    ap.add_argument("--pitches", default="30,40,50")
+    ap.add_argument("--materials", default="metal,pvc")
     args = ap.parse_args()
+    if args.sweep is not None:
+        pitches = [float(p) for p in args.pitches.split(",")]
+        write_sweep(args.sweep, args.radius, args.hours, pitches,
+                    args.materials.split(","))  # fmt: skip
+        return
     scenario = house(args.radius, args.hours, args.threads)
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "house"
