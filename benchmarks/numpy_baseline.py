@@ -327,8 +327,8 @@ class NumpyStep:
 
     def ground(self, force: np.ndarray) -> None:
         """The plane z = 0: a spring-dashpot capped at the cover's yield force
-        (past it the dent deepens; none on rigid ground) and a capped spring
-        in x, y."""
+        (past it the dent deepens, down to the cover's compaction depth; none
+        on rigid ground) and a capped spring in x, y."""
         a, p, dt = self.a, self.p, self.p["dt"]
         x, v, r, mass, spring, dent = (
             a["x"],
@@ -351,13 +351,16 @@ class NumpyStep:
             fn = k * overlap - eta * v[s, 2]
         else:
             cap = p["ground_yield"] * np.pi * r[s] ** 2
+            floor = p["ground_max_dent"]  # the cover pressed flat on the ground
             elastic = overlap - dent[s]
-            dent[s] = np.where(k * elastic > cap, overlap - cap / k, dent[s])
+            yields = (k * elastic > cap) & (dent[s] < floor)
+            dent[s] = np.where(yields, np.minimum(overlap - cap / k, floor), dent[s])
             elastic = overlap - dent[s]
             lifted = elastic <= 0.0  # in its own dent, off the compacted floor
             spring[s[lifted]] = 0.0
             s, elastic, m, eta = s[~lifted], elastic[~lifted], m[~lifted], eta[~lifted]
-            fn = np.minimum(np.maximum(k * elastic - eta * v[s, 2], 0.0), cap[~lifted])
+            fn = np.maximum(k * elastic - eta * v[s, 2], 0.0)
+            fn = np.where(dent[s] < floor, np.minimum(fn, cap[~lifted]), fn)
         kt = 0.5 * k
         u = spring[s].copy()
         u[:, 2] = 0.0

@@ -211,6 +211,7 @@ def test_resolved_fills_every_auto_of_the_roof() -> None:
     # the ground's "auto" keys take the kind's values (snow by default)
     assert r.ground.stiffness == GROUND_DEFAULTS["snow"]["stiffness"]
     assert r.ground.yield_stress == GROUND_DEFAULTS["snow"]["yield_stress"]
+    assert r.ground.compaction_depth == GROUND_DEFAULTS["snow"]["compaction_depth"]
     # nothing outside the roof's and the ground's "auto" keys changes
     keep = {"roof", "ground"}
     assert r.model_dump(exclude=keep) == s.model_dump(exclude=keep)

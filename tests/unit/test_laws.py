@@ -203,7 +203,8 @@ def test_a_particle_resting_on_a_face_is_held_by_k_overlap():
 
 
 def test_ground_pushes_up_by_k_overlap_and_lets_go_above_r():
-    law = ground.GroundLaw(k=2.0e3, zeta=0.0, mu=0.3, yield_stress=math.inf)
+    law = ground.GroundLaw(k=2.0e3, zeta=0.0, mu=0.3, yield_stress=math.inf,
+                           max_dent=0.0)  # fmt: skip
     res = ground.ground_force((0.0, 0.0, R - 1e-3), (0.0, 0.0, 0.0), R, M, law,
                               1e-5, (0.0, 0.0, 0.0), 0.0)  # fmt: skip
     assert res.touching and res.force[2] == pytest.approx(2.0)
@@ -215,7 +216,8 @@ def test_ground_pushes_up_by_k_overlap_and_lets_go_above_r():
 def test_a_snow_cover_holds_its_yield_force_and_keeps_its_dent():
     """Pressed past p_y pi r^2 the cover carries exactly that and compacts;
     unloaded, only the elastic part (p_y pi r^2 / k) springs back."""
-    law = ground.GroundLaw(k=2.0e3, zeta=0.0, mu=0.3, yield_stress=1.0e3)
+    law = ground.GroundLaw(k=2.0e3, zeta=0.0, mu=0.3, yield_stress=1.0e3,
+                           max_dent=1.0)  # fmt: skip
     yield_force = 1.0e3 * math.pi * R * R
     deep = R - 0.01  # 1 cm into the cover: k x 1 cm = 20 N > the yield force
     res = ground.ground_force((0.0, 0.0, deep), (0.0, 0.0, 0.0), R, M, law,
@@ -231,6 +233,27 @@ def test_a_snow_cover_holds_its_yield_force_and_keeps_its_dent():
     off = ground.ground_force((0.0, 0.0, deep + 2 * lift), (0.0, 0.0, 0.0), R, M,
                               law, 1e-5, (0.0, 0.0, 0.0), res.dent)  # fmt: skip
     assert not off.touching and off.dent == res.dent
+
+
+def test_a_snow_cover_pressed_flat_carries_the_load_like_the_ground():
+    """Past its compaction depth the cover yields no more: the dent stops at
+    max_dent and the spring carries k x (overlap - max_dent), past the yield
+    force (the ground under the cover takes it)."""
+    floor = 2.0e-3  # [m]
+    law = ground.GroundLaw(k=2.0e3, zeta=0.0, mu=0.3, yield_stress=1.0e3,
+                           max_dent=floor)  # fmt: skip
+    yield_force = 1.0e3 * math.pi * R * R
+    deep = R - 0.01  # 1 cm in: 8 mm past the compaction depth
+    res = ground.ground_force((0.0, 0.0, deep), (0.0, 0.0, 0.0), R, M, law,
+                              1e-5, (0.0, 0.0, 0.0), 0.0)  # fmt: skip
+    assert res.dent == floor
+    assert res.force[2] == pytest.approx(law.k * (0.01 - floor), rel=1e-12)
+    assert res.force[2] > yield_force
+    # a dent already at the floor stays there however hard it is pressed
+    again = ground.ground_force((0.0, 0.0, deep - 0.01), (0.0, 0.0, 0.0), R, M,
+                                law, 1e-5, (0.0, 0.0, 0.0), res.dent)  # fmt: skip
+    assert again.dent == floor
+    assert again.force[2] == pytest.approx(law.k * (0.02 - floor), rel=1e-12)
 
 
 @pytest.mark.parametrize("angle", [1e-6, 1e-3, 0.3, 1.2])

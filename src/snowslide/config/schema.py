@@ -185,7 +185,7 @@ class Scenario(_Section):
             updates["width"] = round(max(3.0, across + 0.3), 6)
         ground = {
             k: GROUND_DEFAULTS[self.ground.kind][k]
-            for k in ("stiffness", "restitution", "yield_stress")
+            for k in ("stiffness", "restitution", "yield_stress", "compaction_depth")
             if getattr(self.ground, k) == "auto" and self.ground.kind == "snow"
         }
         if self.ground.kind == "rigid":  # rigid ground never yields: inf is not TOML

@@ -314,15 +314,20 @@ class Ground(_Section):
     elastic spring (2e4 N/m per particle, as the roof) that yields at 10 kPa
     over a particle's footprint and then compacts plastically (a walker, ~25
     kPa under a boot, sinks into new snow: its cover yields below that; an
-    estimate), dissipative (restitution 0.1); rigid ground (paved, frozen) is
-    a stiff spring (1e5 N/m: sub-millimetre overlaps at landing speeds) with
-    restitution 0.3 and no yield.
+    estimate), dissipative (restitution 0.1), down to its compaction depth
+    (0.2 m: a 0.4 m cover of 250 kg/m^3 pressed to 500 kg/m^3, the density of
+    snow a walker's boot leaves; an estimate), below which the ground under it
+    carries the load; rigid ground (paved, frozen) is a stiff spring (1e5
+    N/m: sub-millimetre overlaps at landing speeds) with restitution 0.3 and
+    no yield.
     """
 
     kind: Literal["snow", "rigid"] = "snow"
     stiffness: float | Literal["auto"] = "auto"  # [N/m]
     restitution: float | Literal["auto"] = "auto"
     yield_stress: float | Literal["auto"] = "auto"  # [Pa] of a snow cover
+    # [m] how far a snow cover can be pressed down
+    compaction_depth: float | Literal["auto"] = "auto"
     friction: float = Field(0.3, ge=0.0, le=10.0)
 
     @model_validator(mode="after")
@@ -331,6 +336,7 @@ class Ground(_Section):
             ("stiffness", 0.0, 1.0e12),
             ("restitution", 0.0, 1.0),
             ("yield_stress", 0.0, 1.0e9),
+            ("compaction_depth", 0.0, 100.0),
         ):
             val = getattr(self, key)
             if val != "auto" and not (lo < val <= hi):
@@ -338,19 +344,24 @@ class Ground(_Section):
                     f"ground.{key} = {val!r}: "
                     f"allowed 'auto' or {lo:g} < value <= {hi:g}"
                 )
-        if self.kind == "rigid" and self.yield_stress != "auto":
-            raise ValueError(
-                f"ground.yield_stress = {self.yield_stress!r}: only a snow ground "
-                "yields (ground.kind = 'snow'); rigid ground takes 'auto'"
-            )
+        for key in ("yield_stress", "compaction_depth"):
+            val = getattr(self, key)
+            if self.kind == "rigid" and val != "auto":
+                raise ValueError(
+                    f"ground.{key} = {val!r}: only a snow ground yields "
+                    "(ground.kind = 'snow'); rigid ground takes 'auto'"
+                )
         return self
 
 
-# the "auto" values of [ground] by kind: stiffness [N/m], restitution, yield [Pa]
+# the "auto" values of [ground] by kind: stiffness [N/m], restitution, yield
+# [Pa], compaction depth [m]
 GROUND_DEFAULTS = {
-    "snow": {"stiffness": 2.0e4, "restitution": 0.1, "yield_stress": 1.0e4},
-    "rigid": {"stiffness": 1.0e5, "restitution": 0.3, "yield_stress": math.inf},
-}
+    "snow": {"stiffness": 2.0e4, "restitution": 0.1, "yield_stress": 1.0e4,
+             "compaction_depth": 0.2},
+    "rigid": {"stiffness": 1.0e5, "restitution": 0.3, "yield_stress": math.inf,
+              "compaction_depth": 0.0},
+}  # fmt: skip
 
 
 class Output(_Section):

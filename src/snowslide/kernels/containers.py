@@ -52,8 +52,8 @@ MODEL_FIELDS = (
 PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
     "contact_kt_ratio roof_k roof_zeta roof_kt_ratio mu_static mu_kinetic "
-    "ground_k ground_zeta ground_mu ground_yield skin tgrid_inv_cell "
-    "radius_uniform bond_softening"
+    "ground_k ground_zeta ground_mu ground_yield ground_max_dent skin "
+    "tgrid_inv_cell radius_uniform bond_softening"
 ).split()
 LAW_FIELDS = (
     "k_n", "eta_n", "limit", "cohesion", "soften", "adhesion", "freeze_scale",
@@ -183,6 +183,7 @@ def param_values(model, dt: float) -> dict[str, float]:
         "ground_zeta": g.zeta,
         "ground_mu": g.mu,
         "ground_yield": g.yield_stress,
+        "ground_max_dent": g.max_dent,
         "skin": model.skin,
         "tgrid_inv_cell": 1.0 / model.triangle_cell,  # the kernel multiplies
         # 1: every radius is the same, so a bond's contact point halves it

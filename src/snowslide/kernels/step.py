@@ -149,7 +149,11 @@ def finish_pass(model, params, laws, state, work, limit2):
         params.mu_kinetic,
     )
     ground_law = GroundLaw(
-        params.ground_k, params.ground_zeta, params.ground_mu, params.ground_yield
+        params.ground_k,
+        params.ground_zeta,
+        params.ground_mu,
+        params.ground_yield,
+        params.ground_max_dent,
     )
     bad = 0
     moved = 0

@@ -6,5 +6,7 @@ from snowslide import _jitcache  # noqa: F401  (before any @njit)
 # scenario gives, so a sweep's runs made under the old laws (found by the hash
 # of their scenario and this) are run again. 2: the roof interface follows its
 # contact's temperature (State.contact_c), not the base particle's mean. 3: a
-# particle sunk into a snow cover ploughs (physics.ground.plough_force).
-REVISION = 3
+# particle sunk into a snow cover ploughs (physics.ground.plough_force). 4:
+# a snow cover is pressed down at most its compaction depth
+# (ground.compaction_depth), below which the ground carries the load.
+REVISION = 4

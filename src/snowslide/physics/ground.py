@@ -7,7 +7,11 @@ stress over the particle's footprint); pressed past it, the cover compacts
 plastically: the particle's dent deepens so that the spring carries only the
 yield force, and when it unloads only the small elastic part springs back. A
 landing block sinks into the snow and stays there, instead of being pushed
-back by a soft elastic ground. A particle sunk into the cover that moves
+back by a soft elastic ground. The cover is pressed down at most
+``max_dent`` (its compaction depth: a cover of depth D and density rho_c
+pressed to rho_p compacts by D (1 - rho_c / rho_p)); below that the ground
+under it carries the load: the spring holds whatever it must, uncapped. A
+particle sunk into the cover that moves
 along it ploughs: the cover ahead of it yields at the same stress, so it
 meets a resistance p_y times the part of its section below the surface
 (:func:`plough_force`), the compaction resistance of a body driven through
@@ -27,8 +31,9 @@ from snowslide._jitcache import JIT_INLINE
 from snowslide.physics.friction import capped_spring
 
 # spring [N/m], damping ratio [-], Coulomb friction [-], yield stress of the
-# cover [Pa] (inf: rigid, no plastic compaction)
-GroundLaw = namedtuple("GroundLaw", ["k", "zeta", "mu", "yield_stress"])
+# cover [Pa] (inf: rigid, no plastic compaction), how far the cover can be
+# pressed down [m] (its compaction depth; unused when rigid)
+GroundLaw = namedtuple("GroundLaw", ["k", "zeta", "mu", "yield_stress", "max_dent"])
 # touching the (dented) surface; force on the particle [N], its new tangential
 # spring [m] (3-tuples); its dent [m] (compaction below z = 0 under it)
 GroundForce = namedtuple("GroundForce", ["touching", "force", "spring", "dent"])
@@ -51,13 +56,14 @@ def ground_normal_force(z, vz, r, k, eta):
 
 
 @njit(**JIT_INLINE)
-def compaction(overlap, dent, k, yield_force):
+def compaction(overlap, dent, k, yield_force, max_dent):
     """(elastic overlap [m], new dent [m]) of a cover with a dent ``dent``
     pressed to ``overlap`` [m] below its surface: past yield the dent follows,
-    so that the spring holds exactly the yield force."""
+    so that the spring holds exactly the yield force, down to ``max_dent``
+    [m], where the cover is pressed flat on the ground under it."""
     elastic = overlap - dent
-    if k * elastic > yield_force:
-        dent = overlap - yield_force / k
+    if k * elastic > yield_force and dent < max_dent:
+        dent = min(overlap - yield_force / k, max_dent)
         elastic = overlap - dent
     return elastic, dent
 
@@ -103,10 +109,12 @@ def ground_force(x, v, r, m, law, dt, u, dent):
         fn = ground_normal_force(x[2], v[2], r, law.k, eta)
     else:
         yield_force = law.yield_stress * math.pi * r * r
-        elastic, dent = compaction(overlap, dent, law.k, yield_force)
+        elastic, dent = compaction(overlap, dent, law.k, yield_force, law.max_dent)
         if elastic <= 0.0:  # in its own dent, off the compacted floor
             return GroundForce(False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), dent)
-        fn = min(max(law.k * elastic - eta * v[2], 0.0), yield_force)
+        fn = max(law.k * elastic - eta * v[2], 0.0)
+        if dent < law.max_dent:  # on cover that still yields
+            fn = min(fn, yield_force)
     kt = 0.5 * law.k
     ft = capped_spring(
         (u[0], u[1], 0.0),

@@ -107,6 +107,7 @@ def build_model(
             zeta=restitution_damping_ratio(float(g.restitution)),
             mu=g.friction,
             yield_stress=math.inf if g.kind == "rigid" else float(g.yield_stress),
+            max_dent=0.0 if g.kind == "rigid" else float(g.compaction_depth),
         ),
         skin=c.skin * float(radius.max()),
         roof=roof,
