@@ -54,6 +54,7 @@ nav:
       - Performance: performance.md
   - The design:
       - Design: design.md
+      - Fields of the State: fields.md
       - The laws: laws.md
       - Code style: style.md
       - Development: development.md

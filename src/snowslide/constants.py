@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from snowslide.state import FRAMED
+
 GRAVITY = 9.81  # [m/s^2] magnitude of gravity, along -z (DESIGN §1)
 
 # the files of a run folder (DESIGN §8)
@@ -27,19 +29,14 @@ FRAME_KEYS = (
     "on_roof",
 )
 
-# what ``output.fields`` may name (DESIGN §8; "guards": the guard_* arrays)
+# what ``output.fields`` may name (DESIGN §8; "guards": the guard_* arrays), in
+# the order of a frame's arrays: the format's first arrays, then every other
+# State field declared framed (snowslide.state, Spec.frame), then the guards'
+_FIRST_FRAME_FIELDS = ("x", "v", "omega", "radius", "mass", "density", "moisture",
+                       "temperature", "fragment", "on_roof", "intact")  # fmt: skip
 FRAME_FIELDS = (
-    "x",
-    "v",
-    "omega",
-    "radius",
-    "mass",
-    "density",
-    "moisture",
-    "temperature",
-    "fragment",
-    "on_roof",
-    "intact",
+    *_FIRST_FRAME_FIELDS,
+    *(name for name in FRAMED if name not in _FIRST_FRAME_FIELDS),
     "guards",
 )
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from snowslide.constants import FRAME_DIR, FRAME_KEYS, SUMMARY_FILE  # noqa: F401
 from snowslide.errors import RunError
+from snowslide.state import FRAMED, SPECS
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -66,8 +67,10 @@ def write_json(path: str | Path, obj: Any) -> None:
 FORMAT = 2
 PARTICLES_FILE = "particles.npz"
 CONSTANT = ("radius", "mass")  # fixed for a run (Model): in particles.npz
-FLOATS = ("x", "v", "omega", "density", "moisture", "temperature")
-FLAGS = ("on_roof", "intact")
+# the State's framed fields (snowslide.state) by their dtype: floats in
+# output.precision, flags as bits; on_roof is a flag the engine makes
+FLOATS = tuple(n for n in FRAMED if np.dtype(SPECS[n].dtype).kind == "f")
+FLAGS = ("on_roof", *(n for n in FRAMED if np.dtype(SPECS[n].dtype).kind == "b"))
 
 
 class MissingArray(RunError, KeyError):

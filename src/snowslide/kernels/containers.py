@@ -24,6 +24,7 @@ from numba import njit, types
 from numba.experimental import structref
 
 from snowslide.physics.constants import BOND_CONSTANTS, BOND_DTYPE
+from snowslide.state import KERNEL_FIELDS
 
 
 def _unliteral(self, fields):
@@ -58,12 +59,11 @@ PARAM_FIELDS = (
 LAW_FIELDS = (
     "k_n", "eta_n", "limit", "cohesion", "soften", "adhesion", "freeze_scale",
 )  # fmt: skip
-STATE_FIELDS = (
-    "x v omega shear intact damage bond_rest roof_spring roof_stuck roof_face "
-    "roof_state ground_spring ground_dent x_ref shift nl_ptr nl_j nl_hist "
-    "nl_group nl_reach2 "
-    "guard_intact guard_load guard_peak"
-).split()
+# the State's fields that a step changes, as declared there (Spec.kernel).
+# numba's cache keys a compiled kernel on its argument types, and a
+# structref's type names its fields and their types, so a changed list
+# compiles anew without a change of this file.
+STATE_FIELDS = list(KERNEL_FIELDS)
 WORK_FIELDS = (
     "force", "torque", "load_j", "guard_force", "guard_hit", "guard_broke",
     "verlet_clear", "verlet_slack",

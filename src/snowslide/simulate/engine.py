@@ -11,12 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from snowslide import analysis
+from snowslide.constants import FRAME_FIELDS
 from snowslide.kernels import containers as kc
 from snowslide.kernels.step import advance, rebuild_now
 from snowslide.model import Model
 from snowslide.physics.constants import LawConstants, law_constants
 from snowslide.scene import Scene
-from snowslide.state import State
+from snowslide.state import FRAMED, State
 
 
 class Engine:
@@ -128,24 +129,24 @@ class Engine:
         return analysis.kinetic_energy(m.mass, st.v, m.inertia, st.omega)
 
     def frame(self) -> dict[str, np.ndarray]:
-        """The DESIGN §8 frame arrays (copies) of the current state."""
+        """The DESIGN §8 frame arrays (copies) of the current state, in the
+        order of constants.FRAME_FIELDS: the State's framed fields
+        (state.FRAMED) as they are, the Model's radius and mass, the
+        fragments, on_roof and the guards' arrays."""
         m, st = self.model, self.state
-        labels = analysis.fragments(m.n, m.bonds.i, m.bonds.j, st.intact)
-        return {
-            "t": np.float64(self.t),
-            "x": st.x.copy(),
-            "v": st.v.copy(),
-            "omega": st.omega.copy(),
+        made = {
             "radius": m.radius.copy(),
             "mass": m.mass.copy(),
-            "density": st.density.copy(),
-            "moisture": st.moisture.copy(),
-            "temperature": st.temperature.copy(),
-            "fragment": labels,
+            "fragment": analysis.fragments(m.n, m.bonds.i, m.bonds.j, st.intact),
             "on_roof": m.roof.covers(st.x),
-            "intact": st.intact.copy(),
-            **self.guard_arrays(),
         }
+        arrays: dict[str, np.ndarray] = {"t": np.float64(self.t)}
+        for name in FRAME_FIELDS:
+            if name in made:
+                arrays[name] = made[name]
+            elif name in FRAMED:
+                arrays[name] = getattr(st, name).copy()
+        return {**arrays, **self.guard_arrays()}
 
     def guard_arrays(self) -> dict[str, np.ndarray]:
         """The guards' state for a frame (none without guards): the force of
