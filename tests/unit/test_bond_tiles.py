@@ -20,7 +20,25 @@ import pytest
 
 from snowslide.config import Scenario
 from snowslide.kernels.chunks import chunk, chunk_count
-from snowslide.kernels.pairs import MIN_TILED, TILE, TILE_IN, TILE_OUT, bond_tile
+from snowslide.kernels.pairs import (
+    IN_DV,
+    IN_DX,
+    IN_RI,
+    IN_RJ,
+    IN_WI,
+    IN_WJ,
+    MIN_TILED,
+    OUT_ACTING,
+    OUT_COUPLE,
+    OUT_DAMAGE,
+    OUT_FORCE,
+    OUT_SPRING,
+    TILE,
+    TILE_IN,
+    TILE_OUT,
+    Own,
+    bond_tile,
+)
 from snowslide.physics.bonds import (
     BondSprings,
     BondStrength,
@@ -42,14 +60,16 @@ def _inputs(rng, m, soft=False):
     T = TILE
     buf = np.zeros(TILE_IN * T)
     d = rng.normal(0.0, 0.06, (3, m))
-    buf[0 : 3 * T].reshape(3, T)[:, :m] = d
-    buf[3 * T : 6 * T].reshape(3, T)[:, :m] = rng.normal(0.0, 0.5, (3, m))
-    buf[6 * T : 12 * T].reshape(6, T)[:, :m] = rng.normal(0.0, 3.0, (6, m))
-    buf[12 * T : 14 * T] = 0.03
+    rows = buf.reshape(TILE_IN, T)
+    rows[IN_DX : IN_DX + 3, :m] = d
+    rows[IN_DV : IN_DV + 3, :m] = rng.normal(0.0, 0.5, (3, m))
+    rows[IN_WI : IN_WI + 3, :m] = rng.normal(0.0, 3.0, (3, m))
+    rows[IN_WJ : IN_WJ + 3, :m] = rng.normal(0.0, 3.0, (3, m))
+    rows[IN_RI] = rows[IN_RJ] = 0.03
     u = rng.normal(0.0, 3e-4, (m, 3))  # large turns too: both branches of the turn
     u[rng.uniform(size=m) < 0.1] = 0.0
     rest = np.linalg.norm(d, axis=0) * rng.uniform(0.95, 1.05, m)
-    own = (
+    own = Own(
         rest,
         np.full(m, 1e4, dtype=np.float32),
         np.full(m, 2.0, dtype=np.float32),
@@ -67,10 +87,12 @@ def _scalar(buf, own, k, dt=1e-4, soft=False):
     T = TILE
     col = buf.reshape(TILE_IN, T)[:, k]
     rest, k_n, eta_n, limit, cohesion, soften, damage = (float(a[k]) for a in own[:7])
-    a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), tuple(col[6:9]), col[12], 1.0)
-    e = End(tuple(col[0:3]), tuple(col[3:6]), tuple(col[9:12]), col[13], 1.0)
+    a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), tuple(col[IN_WI : IN_WI + 3]),
+            col[IN_RI], 1.0)  # fmt: skip
+    e = End(tuple(col[IN_DX : IN_DX + 3]), tuple(col[IN_DV : IN_DV + 3]),
+            tuple(col[IN_WJ : IN_WJ + 3]), col[IN_RJ], 1.0)  # fmt: skip
     springs = BondSprings(k_n, 0.5 * k_n, eta_n, np.sqrt(0.5) * eta_n)
-    u = tuple(own[7][3 * k : 3 * k + 3])
+    u = tuple(own.spring[3 * k : 3 * k + 3])
     strength = BondStrength(limit, cohesion, 0.3, soften)
     if not soft:
         return bond_force(a, e, rest, springs, strength, dt, u), damage
@@ -90,14 +112,16 @@ def test_a_tile_is_the_scalar_law_to_rounding(soft):
         o = out.reshape(TILE_OUT, TILE)
         for k in range(m):
             res, damage = _scalar(buf, own, k, soft=soft)
-            assert o[11, k] == (1.0 if res.acting else 0.0)
-            assert o[12, k] == pytest.approx(damage, rel=RTOL, abs=RTOL)
-            grew += res.acting and damage > own[6][k]
+            assert o[OUT_ACTING, k] == (1.0 if res.acting else 0.0)
+            assert o[OUT_DAMAGE, k] == pytest.approx(damage, rel=RTOL, abs=RTOL)
+            grew += res.acting and damage > own.damage[k]
             held, broke = held + res.acting, broke + (not res.acting)
             want = np.concatenate([res.force, res.couple, [res.arm_a, res.arm_b],
                                    res.spring])  # fmt: skip
             scale = np.abs(want).max() + 1e-300
-            np.testing.assert_allclose(o[:11, k], want, rtol=RTOL, atol=RTOL * scale)
+            # the rows OUT_FORCE to OUT_SPRING + 2, in the order of want
+            got = o[OUT_FORCE : OUT_SPRING + 3, k]
+            np.testing.assert_allclose(got, want, rtol=RTOL, atol=RTOL * scale)
     # every outcome was tested: held, broke (softening bonds break late:
     # fewer), and softened further this step
     assert held > 20 and broke > (2 if soft else 20)
@@ -117,19 +141,21 @@ def test_a_uniform_tile_is_the_scalar_law_to_rounding():
     for m in (TILE, TILE - 5, 1):
         buf, own = _inputs(rng, m)  # radii rows all 0.03
         uni = buf.copy()
-        uni[6 * T : 9 * T] = buf[6 * T : 9 * T] + buf[9 * T : 12 * T]
-        uni[9 * T : 14 * T] = np.nan  # not read
+        rows, uni_rows = buf.reshape(TILE_IN, T), uni.reshape(TILE_IN, T)
+        uni_rows[IN_WI : IN_WI + 3] = rows[IN_WI : IN_WI + 3] + rows[IN_WJ : IN_WJ + 3]
+        uni_rows[IN_WJ : IN_RJ + 1] = np.nan  # not read
         out = np.zeros(TILE_OUT * T)
         bond_tile(uni, out, m, own, 0.5, 0.3, 1e-4, True, False)
         o = out.reshape(TILE_OUT, T)
         for k in range(m):
             res, _ = _scalar(buf, own, k)
-            assert o[11, k] == (1.0 if res.acting else 0.0)
+            assert o[OUT_ACTING, k] == (1.0 if res.acting else 0.0)
             assert res.arm_a == res.arm_b  # d / 2 exactly: one torque for both
             held += res.acting
             tau = res.arm_a * np.asarray(res.couple)
             want = np.concatenate([res.force, tau, res.spring])
-            got = np.concatenate([o[0:6, k], o[8:11, k]])
+            got = np.concatenate([o[OUT_FORCE : OUT_COUPLE + 3, k],
+                                  o[OUT_SPRING : OUT_SPRING + 3, k]])  # fmt: skip
             scale = np.abs(want).max() + 1e-300
             np.testing.assert_allclose(got, want, rtol=RTOL, atol=RTOL * scale)
     assert held > 20

@@ -155,7 +155,7 @@ def test_the_nearest_face_skips_only_faces_that_cannot_be_nearer() -> None:
     choice and distance are those of every face tried in turn, for centres
     over the faces, past the eave and the ridge, and at the plane distance r
     itself, where a skip could first go wrong."""
-    from snowslide.kernels.surfaces import nearest_face
+    from snowslide.kernels.surfaces import Plates, nearest_face
 
     roof = planar_roof("gable", 40.0, 2.0, 3.0, 3.0)
     arrays = (roof.origin, roof.up, roof.across, roof.normal, roof.length,
@@ -178,7 +178,7 @@ def test_the_nearest_face_skips_only_faces_that_cannot_be_nearer() -> None:
             pt = nearest_on_face(p, *(a[fc] for a in arrays))
             if pt.distance < dist:
                 best, dist = fc, pt.distance
-        touch = nearest_face(p, r, *arrays)
+        touch = nearest_face(p, r, Plates(*arrays))
         assert (touch.face, touch.point.distance) == (best, dist)
         hits += best >= 0
     assert 100 < hits < len(points)  # both outcomes seen

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from snowslide.config import Scenario, ScenarioError
-from snowslide.kernels.surfaces import nearest_mesh_faces
+from snowslide.kernels.surfaces import Mesh, nearest_mesh_faces
 from snowslide.scene.build import build_scene
 from snowslide.scene.mesh import roof_from_arrays
 from snowslide.scene.mesh.grid import triangle_grid
@@ -47,10 +47,9 @@ def test_a_twisted_quad_is_found_from_each_triangles_own_plane():
         corners = geo.tri[t]
         n = geo.tri_normal[t]
         p = corners.mean(axis=0) + 0.99 * r * n
-        got = nearest_mesh_faces(
-            (p[0], p[1], p[2]), r, geo.tri, geo.tri_face, geo.tri_normal,
-            geo.normal, grid.lo, grid.shape, 1 / (2 * r), grid.cell_ptr, grid.cell_tri,
-        )  # fmt: skip
+        mesh = Mesh(geo.tri, geo.tri_face, geo.tri_normal, grid.lo, grid.shape,
+                    1 / (2 * r), grid.cell_ptr, grid.cell_tri)  # fmt: skip
+        got = nearest_mesh_faces((p[0], p[1], p[2]), r, mesh, geo.normal)
         assert got.face == 0
         assert got.point.distance == pytest.approx(0.99 * r, rel=1e-9)
 

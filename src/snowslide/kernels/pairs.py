@@ -174,15 +174,40 @@ def row_idle(nl_ptr, clear, slack, i):
 # Bonds per tile of the vectorised bond law: the tile's inputs and outputs
 # (TILE_IN + TILE_OUT rows of float64) stay in L1 (18 KB)
 TILE = 64
-TILE_IN = 23  # dx, dv, omega_i, omega_j (3 each), r_i, r_j; then the frame
-# bond_tile computes: d, n (3), arm_a, arm_b, u (3). The bonds' own L0, k_n,
-# eta_n, limit, F_a, softening ratio, damage and spring it reads from their
-# arrays' slices (``own``)
-TILE_OUT = 13  # force (3), couple (3), arm_a, arm_b, spring (3), acting,
-# damage after the step
-# (uniform tiles, every radius the same: rows 6-8 in are w_i + w_j and rows
-# 3-5 out the torque on either end, (d / 2) couple; bond_tile's docstring)
+# The rows of a tile's inputs (``buf``; a vector's components in consecutive
+# rows from the one named): what gather_tile gathers, then the frame
+# bond_tile computes. The bonds' own L0, k_n, eta_n, limit, F_a, softening
+# ratio, damage and spring it reads from their arrays' slices (:data:`Own`).
+IN_DX = 0  # (3) x_j - x_i
+IN_DV = 3  # (3) v_j - v_i
+IN_WI = 6  # (3) omega_i; a uniform tile: omega_i + omega_j
+IN_WJ = 9  # (3) omega_j (not in a uniform tile)
+IN_RI = 12  # r_i (not in a uniform tile)
+IN_RJ = 13  # r_j (not in a uniform tile)
+IN_D = 14  # the frame (physics.bonds.Frame): d
+IN_N = 15  # (3) n
+IN_ARM_A = 18
+IN_ARM_B = 19
+IN_U = 20  # (3) the spring turned with the bond
+TILE_IN = 23
+# The rows of its outputs (``out``)
+OUT_FORCE = 0  # (3) on the owner i
+OUT_COUPLE = 3  # (3) the couple; a uniform tile: the torque on either end,
+# (d / 2) couple (bond_tile's docstring)
+OUT_ARM_A = 6  # (not in a uniform tile)
+OUT_ARM_B = 7  # (not in a uniform tile)
+OUT_SPRING = 8  # (3) the new spring
+OUT_ACTING = 11  # 1.0: the bond holds
+OUT_DAMAGE = 12  # its damage after the step
+TILE_OUT = 13
 MIN_TILED = 2 * TILE  # bonds of a chunk that pay for its tile's allocation
+
+# The slices, from a tile's first bond, of the bonds' own arrays that
+# bond_tile reads in place: L0 (state.bond_rest), the law constants k_n,
+# eta_n, limit, cohesion F_a, soften (kernels.containers LAW_FIELDS), the
+# damage, and the springs' rows of state.shear, flat (B * 3,)
+Own = namedtuple("Own", ["rest", "k_n", "eta_n", "limit", "cohesion", "soften",
+                         "damage", "spring"])  # fmt: skip
 
 
 @njit(**JIT_INLINE)
@@ -193,70 +218,88 @@ def _at(r, k):
 
 
 @njit(**JIT_INLINE)
+def _out_vec(out, r, k):
+    """The 3-vector of tile bond k in rows r to r + 2 (unsigned, as _at)."""
+    return (out[_at(r, k)], out[_at(r + 1, k)], out[_at(r + 2, k)])
+
+
+@njit(**JIT_INLINE)
+def _vec(buf, r, k):
+    """The 3-vector of tile bond k in rows r to r + 2 (bond_tile's loops,
+    whose signed k LLVM vectorises as it is)."""
+    T = TILE
+    return (buf[r * T + k], buf[(r + 1) * T + k], buf[(r + 2) * T + k])
+
+
+@njit(**JIT_INLINE)
+def _set_vec(buf, r, k, value):
+    """Rows r to r + 2 of tile bond k = the 3-vector ``value``."""
+    T = TILE
+    buf[r * T + k], buf[(r + 1) * T + k], buf[(r + 2) * T + k] = value
+
+
+@njit(**JIT_INLINE)
 def _tile_frame(buf, k, r_a, r_b, u_flat):
     """physics.bonds.bond_frame of tile bond k, its ends' radii r_a, r_b, its
     spring from ``u_flat`` (the tile's bonds' rows of state.shear, flat), to
-    rows 14-22 of ``buf``."""
+    rows IN_D to IN_U + 2 of ``buf``."""
     T = TILE
     a = End((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), r_a, 1.0)
-    e = End((buf[k], buf[T + k], buf[2 * T + k]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-            r_b, 1.0)  # fmt: skip
+    e = End(_vec(buf, IN_DX, k), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), r_b, 1.0)
     u = (u_flat[3 * k], u_flat[3 * k + 1], u_flat[3 * k + 2])
     fr = bond_frame(a, e, u)
-    buf[14 * T + k] = fr.d
-    buf[15 * T + k], buf[16 * T + k], buf[17 * T + k] = fr.n
-    buf[18 * T + k] = fr.arm_a
-    buf[19 * T + k] = fr.arm_b
-    buf[20 * T + k], buf[21 * T + k], buf[22 * T + k] = fr.u
+    buf[IN_D * T + k] = fr.d
+    _set_vec(buf, IN_N, k, fr.n)
+    buf[IN_ARM_A * T + k] = fr.arm_a
+    buf[IN_ARM_B * T + k] = fr.arm_b
+    _set_vec(buf, IN_U, k, fr.u)
 
 
 @njit(**JIT_INLINE)
 def _tile_law(buf, k, a, e, own, shear_ratio, bond_friction, dt, soft):
     """The BondStep of tile bond k between ends a and e (End a at the
-    origin at rest): its frame from rows 14-22 of ``buf``, its L0, constants
-    and damage from ``own``; physics.bonds.damaged_bond_force."""
+    origin at rest): its frame from rows IN_D to IN_U + 2 of ``buf``, its L0,
+    constants and damage from ``own`` (:data:`Own`);
+    physics.bonds.damaged_bond_force."""
     T = TILE
-    rest, k_n, eta_n, limit, cohesion, soften, damage, _ = own
-    fr = Frame(buf[14 * T + k], (buf[15 * T + k], buf[16 * T + k], buf[17 * T + k]),
-               buf[18 * T + k], buf[19 * T + k],
-               (buf[20 * T + k], buf[21 * T + k], buf[22 * T + k]))  # fmt: skip
-    kn, en = np.float64(k_n[k]), np.float64(eta_n[k])
+    fr = Frame(buf[IN_D * T + k], _vec(buf, IN_N, k), buf[IN_ARM_A * T + k],
+               buf[IN_ARM_B * T + k], _vec(buf, IN_U, k))  # fmt: skip
+    kn, en = np.float64(own.k_n[k]), np.float64(own.eta_n[k])
     springs = BondSprings(kn, shear_ratio * kn, en, math.sqrt(shear_ratio) * en)
-    strength = BondStrength(np.float64(limit[k]), np.float64(cohesion[k]),
-                            bond_friction, np.float64(soften[k]))  # fmt: skip
-    return damaged_bond_force(a, e, fr, rest[k], springs, strength, dt, damage[k],
-                              soft)  # fmt: skip
+    strength = BondStrength(np.float64(own.limit[k]), np.float64(own.cohesion[k]),
+                            bond_friction, np.float64(own.soften[k]))  # fmt: skip
+    return damaged_bond_force(a, e, fr, own.rest[k], springs, strength, dt,
+                              own.damage[k], soft)  # fmt: skip
 
 
 @njit(**JIT_INLINE)
 def _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt, soft):
     """bond_tile's law where every radius is the same: the contact point
     halves each bond, so both ends' spins turn it alike and the tile holds
-    their sum (rows 6-8: the spin term is (d / 2)(w_i + w_j) x n), and the
-    torque on either end is (d / 2) couple (rows 3-5 out); rows 9-13 in and
-    6-7 out of the general tile are not used."""
+    their sum (rows IN_WI: the spin term is (d / 2)(w_i + w_j) x n), and the
+    torque on either end is (d / 2) couple (rows OUT_COUPLE); rows IN_WJ to
+    IN_RJ in and OUT_ARM_A, OUT_ARM_B out of the general tile are not used."""
     T = TILE
     zero = (0.0, 0.0, 0.0)
     for k in range(m):
-        a = End(zero, zero, (buf[6 * T + k], buf[7 * T + k], buf[8 * T + k]), 1.0, 1.0)
-        e = End((buf[k], buf[T + k], buf[2 * T + k]),
-                (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]), zero, 1.0,
-                1.0)  # fmt: skip
+        a = End(zero, zero, _vec(buf, IN_WI, k), 1.0, 1.0)
+        e = End(_vec(buf, IN_DX, k), _vec(buf, IN_DV, k), zero, 1.0, 1.0)
         step = _tile_law(buf, k, a, e, own, shear_ratio, bond_friction, dt, soft)
         res = step.pair
-        out[k], out[T + k], out[2 * T + k] = res.force
-        out[3 * T + k], out[4 * T + k], out[5 * T + k] = scale(res.arm_a, res.couple)
-        out[8 * T + k], out[9 * T + k], out[10 * T + k] = res.spring
-        out[11 * T + k] = 1.0 if res.acting else 0.0
-        out[12 * T + k] = step.damage
+        _set_vec(out, OUT_FORCE, k, res.force)
+        _set_vec(out, OUT_COUPLE, k, scale(res.arm_a, res.couple))
+        _set_vec(out, OUT_SPRING, k, res.spring)
+        out[OUT_ACTING * T + k] = 1.0 if res.acting else 0.0
+        out[OUT_DAMAGE * T + k] = step.damage
 
 
 @njit(**JIT, fastmath={"contract"})
 def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform, soft):
     """physics.bonds.damaged_bond_force on the ``m`` bonds of a tile: inputs
-    ``buf`` and ``own`` (the slices, from the tile's first bond, of the
-    bonds' L0, k_n, eta_n, limit, F_a, softening ratio and damage, and of
-    state.shear's rows, flat: the springs before the step), outputs ``out``
+    ``buf`` (rows IN_*) and ``own`` (:data:`Own`: the slices, from the tile's
+    first bond, of the bonds' L0, k_n, eta_n, limit, F_a, softening ratio and
+    damage, and of state.shear's rows, flat: the springs before the step),
+    outputs ``out`` (rows OUT_*)
     (1-D, row r of bond k at r * TILE + k). Each loop stores into one array
     only, at constant row offsets, so LLVM vectorises it (4 bonds per AVX2
     instruction) behind a few runtime checks that it overlaps none it reads;
@@ -277,37 +320,30 @@ def bond_tile(buf, out, m, own, shear_ratio, bond_friction, dt, uniform, soft):
     torque sum (~1e-16 of their terms; tests/unit/test_bond_tiles.py holds a
     shaken run to it) for a smaller tile (benchmarks/LOG.md)."""
     T = TILE
-    u_flat = own[7]
+    u_flat = own.spring
     if uniform:  # the frames first: their roots and divisions overlap
         for k in range(m):  # equal radii: r / (r + r) = 1 / (1 + 1) = 0.5 exactly
             _tile_frame(buf, k, 1.0, 1.0, u_flat)
     else:
         for k in range(m):
-            _tile_frame(buf, k, buf[12 * T + k], buf[13 * T + k], u_flat)
+            _tile_frame(buf, k, buf[IN_RI * T + k], buf[IN_RJ * T + k], u_flat)
     if uniform:
         _uniform_law(buf, out, m, own, shear_ratio, bond_friction, dt, soft)
         return
+    zero = (0.0, 0.0, 0.0)
     for k in range(m):
-        a = End(
-            (0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0),
-            (buf[6 * T + k], buf[7 * T + k], buf[8 * T + k]),
-            buf[12 * T + k],
-            1.0,
-        )
-        e = End((buf[k], buf[T + k], buf[2 * T + k]),
-                (buf[3 * T + k], buf[4 * T + k], buf[5 * T + k]),
-                (buf[9 * T + k], buf[10 * T + k], buf[11 * T + k]), buf[13 * T + k],
-                1.0)  # fmt: skip
+        a = End(zero, zero, _vec(buf, IN_WI, k), buf[IN_RI * T + k], 1.0)
+        e = End(_vec(buf, IN_DX, k), _vec(buf, IN_DV, k), _vec(buf, IN_WJ, k),
+                buf[IN_RJ * T + k], 1.0)  # fmt: skip
         step = _tile_law(buf, k, a, e, own, shear_ratio, bond_friction, dt, soft)
         res = step.pair
-        out[k], out[T + k], out[2 * T + k] = res.force
-        out[3 * T + k], out[4 * T + k], out[5 * T + k] = res.couple
-        out[6 * T + k] = res.arm_a
-        out[7 * T + k] = res.arm_b
-        out[8 * T + k], out[9 * T + k], out[10 * T + k] = res.spring
-        out[11 * T + k] = 1.0 if res.acting else 0.0
-        out[12 * T + k] = step.damage
+        _set_vec(out, OUT_FORCE, k, res.force)
+        _set_vec(out, OUT_COUPLE, k, res.couple)
+        out[OUT_ARM_A * T + k] = res.arm_a
+        out[OUT_ARM_B * T + k] = res.arm_b
+        _set_vec(out, OUT_SPRING, k, res.spring)
+        out[OUT_ACTING * T + k] = 1.0 if res.acting else 0.0
+        out[OUT_DAMAGE * T + k] = step.damage
 
 
 @njit(**JIT_INLINE)
@@ -333,48 +369,49 @@ def gather_tile(p0, p1, buf, x, v, omega, radius, bond_ptr, bond_j, uniform):
             dv0, dv1, dv2 = v[j, 0] - vi0, v[j, 1] - vi1, v[j, 2] - vi2
             wj0, wj1, wj2 = omega[j, 0], omega[j, 1], omega[j, 2]
             k = q - b0
-            buf[_at(0, k)] = dx0
-            buf[_at(1, k)] = dx1
-            buf[_at(2, k)] = dx2
-            buf[_at(3, k)] = dv0
-            buf[_at(4, k)] = dv1
-            buf[_at(5, k)] = dv2
+            buf[_at(IN_DX, k)] = dx0
+            buf[_at(IN_DX + 1, k)] = dx1
+            buf[_at(IN_DX + 2, k)] = dx2
+            buf[_at(IN_DV, k)] = dv0
+            buf[_at(IN_DV + 1, k)] = dv1
+            buf[_at(IN_DV + 2, k)] = dv2
             if uniform:  # equal radii: the spins' sum (_uniform_law)
-                buf[_at(6, k)] = wi0 + wj0
-                buf[_at(7, k)] = wi1 + wj1
-                buf[_at(8, k)] = wi2 + wj2
+                buf[_at(IN_WI, k)] = wi0 + wj0
+                buf[_at(IN_WI + 1, k)] = wi1 + wj1
+                buf[_at(IN_WI + 2, k)] = wi2 + wj2
             else:
-                buf[_at(6, k)] = wi0
-                buf[_at(7, k)] = wi1
-                buf[_at(8, k)] = wi2
-                buf[_at(9, k)] = wj0
-                buf[_at(10, k)] = wj1
-                buf[_at(11, k)] = wj2
-                buf[_at(12, k)] = ri
-                buf[_at(13, k)] = radius[j]
+                buf[_at(IN_WI, k)] = wi0
+                buf[_at(IN_WI + 1, k)] = wi1
+                buf[_at(IN_WI + 2, k)] = wi2
+                buf[_at(IN_WJ, k)] = wj0
+                buf[_at(IN_WJ + 1, k)] = wj1
+                buf[_at(IN_WJ + 2, k)] = wj2
+                buf[_at(IN_RI, k)] = ri
+                buf[_at(IN_RJ, k)] = radius[j]
 
 
 @njit(**JIT_INLINE)
 def _holds(intact, out, q, b0):
     """Whether bond q, intact before the step, holds by its tile's law."""
-    return intact[np.uint64(q)] and out[_at(11, q - b0)] != 0.0
+    return intact[np.uint64(q)] and out[_at(OUT_ACTING, q - b0)] != 0.0
 
 
 @njit(**JIT_INLINE)
 def _held(out, k):
     """The PairForce of tile bond k, which holds."""
-    force = (out[_at(0, k)], out[_at(1, k)], out[_at(2, k)])
-    couple = (out[_at(3, k)], out[_at(4, k)], out[_at(5, k)])
-    spring = (out[_at(8, k)], out[_at(9, k)], out[_at(10, k)])
-    return PairForce(True, force, couple, out[_at(6, k)], out[_at(7, k)], spring)
+    force = _out_vec(out, OUT_FORCE, k)
+    couple = _out_vec(out, OUT_COUPLE, k)
+    spring = _out_vec(out, OUT_SPRING, k)
+    return PairForce(True, force, couple, out[_at(OUT_ARM_A, k)],
+                     out[_at(OUT_ARM_B, k)], spring)  # fmt: skip
 
 
 @njit(**JIT_INLINE)
 def _take_held_tau(b, k, out, load, shear, load_j):
     """take_tau of tile bond k (bond b), which holds, of a uniform tile."""
-    force = (out[_at(0, k)], out[_at(1, k)], out[_at(2, k)])
-    tau = (out[_at(3, k)], out[_at(4, k)], out[_at(5, k)])
-    spring = (out[_at(8, k)], out[_at(9, k)], out[_at(10, k)])
+    force = _out_vec(out, OUT_FORCE, k)
+    tau = _out_vec(out, OUT_COUPLE, k)
+    spring = _out_vec(out, OUT_SPRING, k)
     return take_tau(b, force, tau, spring, load, shear, load_j)
 
 
@@ -392,7 +429,7 @@ def tile_bonds(i, a, load, b0, out, x, v, omega, radius, mass, bond_ptr, bond_j,
     for q in range(lo, hi):
         holds &= _holds(intact, out, q, b0)
         if intact[np.uint64(q)]:  # the damage of a bond intact before the step
-            _keep_damage(damage, np.uint64(q), out[_at(12, q - b0)])
+            _keep_damage(damage, np.uint64(q), out[_at(OUT_DAMAGE, q - b0)])
     if holds and uniform:
         for q in range(lo, hi):
             load = _take_held_tau(np.uint64(q), q - b0, out, load, shear, load_j)
@@ -493,9 +530,9 @@ def pair_pass(model, params, laws, state, work):
                     bond_ptr=bond_ptr, bond_j=bond_j, uniform=uniform,
                 )  # fmt: skip
                 b1 = bond_ptr[p1]
-                own = (rest_length[b0:b1], k_n[b0:b1], eta_n[b0:b1], limit[b0:b1],
-                       cohesion[b0:b1], soften[b0:b1], damage[b0:b1],
-                       shear_flat[3 * b0 : 3 * b1])  # fmt: skip
+                own = Own(rest_length[b0:b1], k_n[b0:b1], eta_n[b0:b1],
+                          limit[b0:b1], cohesion[b0:b1], soften[b0:b1],
+                          damage[b0:b1], shear_flat[3 * b0 : 3 * b1])  # fmt: skip
                 bond_tile(buf, out, b1 - b0, own, shear_ratio, bond_friction, dt,
                           uniform, soft)  # fmt: skip
                 for ii in range(p0, p1):

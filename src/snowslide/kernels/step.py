@@ -22,7 +22,15 @@ from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.grid import rebuild, verlet_clearance
 from snowslide.kernels.groups import groups_moved
 from snowslide.kernels.pairs import Load, pair_pass
-from snowslide.kernels.surfaces import ground_contact, guard_contact, roof_contact
+from snowslide.kernels.surfaces import (
+    Guards,
+    Mesh,
+    Plates,
+    Surfaces,
+    ground_contact,
+    guard_contact,
+    roof_contact,
+)
 from snowslide.physics.ground import GroundLaw
 from snowslide.physics.roof import RoofLaw
 
@@ -32,6 +40,12 @@ STATUS_OK, STATUS_NONFINITE = 0, 1
 # and fragments of the rebuild test (a rebuild replaces the state's arrays)
 Advanced = namedtuple("Advanced", ["steps", "status", "rebuilds", "nl_ptr", "nl_j",
                                    "nl_hist", "nl_group", "nl_reach2"])  # fmt: skip
+# pass 2's count of non-finite particles and of particles that moved past the
+# rebuild limit, and the box [lo, hi] [m] of the displacements since the last
+# neighbour build (scalars, not 3-tuples: numba's parallel array analysis
+# misreads a tuple assigned in its loop as an array shape)
+Finished = namedtuple("Finished", ["bad", "moved", "lo0", "lo1", "lo2", "hi0",
+                                   "hi1", "hi2"])  # fmt: skip
 
 
 @njit(**JIT_INLINE)
@@ -82,8 +96,8 @@ def finish_pass(model, params, laws, state, work, limit2):
     build, less ``state.shift`` (c), exceeds sqrt(limit2). Any c is valid: two
     particles' distance changes by at most |dx_i - c| + |dx_j - c|, so a pack
     sliding as one never counts.
-    Returns (non-finite count, moved count, lo0, lo1, lo2, hi0, hi1, hi2): the
-    box of the displacements, whose middle is the next step's c.
+    Returns :data:`Finished`: the counts and the box of the displacements,
+    whose middle is the next step's c.
     """
     x = state.x
     v = state.v
@@ -160,31 +174,30 @@ def finish_pass(model, params, laws, state, work, limit2):
     hi0 = hi1 = hi2 = -math.inf
     n_chunks = chunk_count(x.shape[0], in_ptr[in_ptr.shape[0] - 1])
     for c in prange(n_chunks):  # equal work: its far-end bonds + 8 per particle
+        # the contacts' views of the arrays read above (kernels.surfaces), made
+        # here in the loop's body: a parallel loop takes arrays, not tuples
+        # of them (numba's gufunc refuses a tuple of arrays as an argument)
+        faces = Plates(origin, up, across, normal, length, width)
+        mesh = Mesh(tri, tri_face, tri_normal, glo, gshape, ginv, gptr, gtri)
+        surfaces = Surfaces(surf_mu_s, surf_mu_k, surf_mu_wet, surf_freeze,
+                            surf_wet_strength, surf_adhesion)  # fmt: skip
+        guards = Guards(Plates(g_origin, g_up, g_across, g_normal, g_length, g_width),
+                        plate_guard, plate_ptr, guard_intact)  # fmt: skip
         lo, hi = chunk(c, n_chunks, in_ptr, in_ptr, 8)
         for ii in range(lo, hi):
             i = np.uint64(ii)  # unsigned: no negative-index fix-up
             load = gather_far_ends(i, force, torque, in_ptr, in_bond, load_j)
             touch = roof_contact(
                 i, load.force, x=x, v=v, radius=radius, mass=mass, adhesion=adhesion,
-                origin=origin, up=up, across=across, normal=normal, length=length,
-                width=width, tri=tri, tri_face=tri_face, tri_normal=tri_normal, glo=glo,
-                gshape=gshape,
-                ginv=ginv, gptr=gptr, gtri=gtri, law=roof_law, surf_mu_s=surf_mu_s,
-                surf_mu_k=surf_mu_k, surf_mu_wet=surf_mu_wet, surf_freeze=surf_freeze,
-                surf_wet_strength=surf_wet_strength, surf_adhesion=surf_adhesion,
-                freeze_scale=freeze_scale, dt=dt,
-                roof_spring=roof_spring,
-                roof_stuck=roof_stuck, roof_face=roof_face, roof_state=roof_state,
+                freeze_scale=freeze_scale, faces=faces, mesh=mesh, surfaces=surfaces,
+                law=roof_law, dt=dt, roof_spring=roof_spring, roof_stuck=roof_stuck,
+                roof_face=roof_face, roof_state=roof_state,
             )  # fmt: skip
             f = touch.force
             if has_guards:
                 f = guard_contact(
-                    i, f, x=x, v=v, radius=radius, mass=mass, origin=g_origin,
-                    up=g_up, across=g_across, normal=g_normal, length=g_length,
-                    width=g_width, plate_guard=plate_guard, plate_ptr=plate_ptr,
-                    guard_intact=guard_intact,
-                    k=roof_k, zeta=roof_zeta, guard_force_out=guard_force,
-                    guard_hit=guard_hit,
+                    i, f, x=x, v=v, radius=radius, mass=mass, guards=guards, k=roof_k,
+                    zeta=roof_zeta, guard_force_out=guard_force, guard_hit=guard_hit,
                 )  # fmt: skip
             f = ground_contact(
                 i, f, x=x, v=v, radius=radius, mass=mass, law=ground_law,
@@ -202,7 +215,7 @@ def finish_pass(model, params, laws, state, work, limit2):
                 bad += 1
             elif d2 > limit2:
                 moved += 1
-    return bad, moved, lo0, lo1, lo2, hi0, hi1, hi2
+    return Finished(bad, moved, lo0, lo1, lo2, hi0, hi1, hi2)
 
 
 @njit(**JIT)
@@ -286,18 +299,18 @@ def advance(n_steps, model, params, laws, state, work):
     verlet_reference(model, state, work)
     for s in range(n_steps):
         pair_pass(model, params, laws, state, work)
-        bad, moved, lo0, lo1, lo2, hi0, hi1, hi2 = finish_pass(
-            model, params, laws, state, work, limit2
-        )
+        done = finish_pass(model, params, laws, state, work, limit2)
         if has_guards:
             guard_loads(model, state, work, s + 1)
-        if bad > 0:
+        if done.bad > 0:
             return Advanced(s + 1, STATUS_NONFINITE, rebuilds, state.nl_ptr,
                             state.nl_j, state.nl_hist, state.nl_group,
                             state.nl_reach2)  # fmt: skip
         # the middle of the displacements' box: the smallest max |dx - c|
-        c0, c1, c2 = 0.5 * (lo0 + hi0), 0.5 * (lo1 + hi1), 0.5 * (lo2 + hi2)
-        stale = moved > 0
+        c0 = 0.5 * (done.lo0 + done.hi0)
+        c1 = 0.5 * (done.lo1 + done.hi1)
+        c2 = 0.5 * (done.lo2 + done.hi2)
+        stale = done.moved > 0
         if state.nl_reach2.shape[0] > 0:  # by groups that move together
             stale, c0, c1, c2 = groups_moved(state.x, state.x_ref, state.shift,
                                              state.nl_group, state.nl_reach2,
@@ -311,7 +324,8 @@ def advance(n_steps, model, params, laws, state, work):
             state.shift[1] = c1
             state.shift[2] = c2
             # every displacement lies in the box, so within this of the shift
-            work.verlet_slack[0] = 2.0 * box_reach(lo0, lo1, lo2, hi0, hi1, hi2,
+            work.verlet_slack[0] = 2.0 * box_reach(done.lo0, done.lo1, done.lo2,
+                                                   done.hi0, done.hi1, done.hi2,
                                                    c0, c1, c2)  # fmt: skip
     return Advanced(n_steps, STATUS_OK, rebuilds, state.nl_ptr, state.nl_j,
                     state.nl_hist, state.nl_group, state.nl_reach2)  # fmt: skip

@@ -53,25 +53,56 @@ PLANE_MARGIN = 1.0e-12
 
 # the face a particle touches (-1: none) and its FacePoint
 Touch = namedtuple("Touch", ["face", "point"])
+
+# Small named views of the Model's arrays, built once per pass before its
+# parallel loop (kernels.step.finish_pass) and handed to the helpers below.
+# They hold only arrays the pass reads: numba's parallel loops drop writes
+# into arrays reached through a (named) tuple (kernels.containers), so the
+# arrays a contact writes (its springs, stuck flag, face, interface; the
+# guards' scratch) are passed one by one.
+# thin plates (roof faces, guard plates): (F, 3) corner, unit up-slope,
+# across and normal vectors [m], [-]; (F,) up-slope length and width [m]
+Plates = namedtuple("Plates", ["origin", "up", "across", "normal", "length",
+                               "width"])  # fmt: skip
+# a mesh roof's triangles (T, 3, 3) [m], their surface (T,) and unit normals
+# (T, 3), and the triangle grid: its corner lo (3,) [m], shape (3,), 1 / cell
+# edge inv_cell [1/m] and the triangles of each cell (CSR ptr / tri); no
+# triangles: a built-in roof
+Mesh = namedtuple("Mesh", ["tri", "tri_face", "tri_normal", "lo", "shape",
+                           "inv_cell", "ptr", "cell_tri"])  # fmt: skip
+# each surface's interface (model.RoofSurfaces, the KModel's surf_*): (F,)
+Surfaces = namedtuple("Surfaces", ["mu_s", "mu_k", "mu_wet", "freeze",
+                                   "wet_strength", "adhesion"])  # fmt: skip
+# the snow guards: their plates, the guard of each plate (plate_guard),
+# guard k's plates plate_ptr[k]:plate_ptr[k + 1], and which still hold
+# (state.guard_intact, which pass 2 only reads)
+Guards = namedtuple("Guards", ["plates", "plate_guard", "plate_ptr", "intact"])
 # f plus the roof's force [N]; the glide drag [N s/m] and the face normal
 # (3-tuple) the integrator applies it along (drag 0: none)
 Contact = namedtuple("Contact", ["force", "drag", "normal"])
 
 
 @njit(**JIT_INLINE)
-def nearest_face(p, r, origin, up, across, normal, length, width):
-    """:data:`Touch` of the nearest face within r of the centre p, or face -1.
-    (A named result: numba's parallel array analysis misreads a plain tuple
-    unpacked into an int and a tuple as an array shape.)"""
+def nearest_face(p, r, faces):
+    """:data:`Touch` of the nearest of the :data:`Plates` ``faces`` within r
+    of the centre p, or face -1. (A named result: numba's parallel array
+    analysis misreads a plain tuple unpacked into an int and a tuple as an
+    array shape.)"""
     none = Touch(-1, FacePoint(r, (0.0, 0.0, 0.0), False))
-    return nearer_face(p, 0, origin.shape[0], none, origin, up, across, normal,
-                       length, width)  # fmt: skip
+    return nearer_face(p, 0, faces.origin.shape[0], none, faces)
 
 
 @njit(**JIT_INLINE)
-def nearer_face(p, first, last, touch, origin, up, across, normal, length, width):
+def nearer_face(p, first, last, touch, plates):
     """``touch``, or the :data:`Touch` of the nearest of the thin plates
-    ``first`` to ``last`` - 1 (roof faces, guard plates) if one is nearer."""
+    ``first`` to ``last`` - 1 of :data:`Plates` (roof faces, guard plates) if
+    one is nearer."""
+    origin = plates.origin
+    up = plates.up
+    across = plates.across
+    normal = plates.normal
+    length = plates.length
+    width = plates.width
     best = touch.face
     best_pt = touch.point
     for fc in range(first, last):
@@ -129,13 +160,18 @@ def _off_plane(p, tri, t, tri_normal):
 
 
 @njit(**JIT_INLINE)
-def nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo, gshape, ginv,
-                       gptr, gtri):  # fmt: skip
+def nearest_mesh_faces(p, r, mesh, normal):
     """:data:`MeshTouch` of the surfaces within r of the centre p (module
-    docstring): the triangles listed in p's grid cell (CSR gptr / gtri), the
-    nearest point of each (Ericson's Voronoi regions)."""
+    docstring): the triangles of :data:`Mesh` ``mesh`` listed in p's grid
+    cell, the nearest point of each (Ericson's Voronoi regions); ``normal``
+    (F, 3): each surface's normal."""
+    tri = mesh.tri
+    tri_face = mesh.tri_face
+    tri_normal = mesh.tri_normal
+    gptr = mesh.ptr
+    gtri = mesh.cell_tri
     none = FacePoint(r, (0.0, 0.0, 0.0), False)
-    c = grid_cell(p, glo, gshape, ginv)  # ginv: 1 / the cell edge [1/m]
+    c = grid_cell(p, mesh.lo, mesh.shape, mesh.inv_cell)
     if c < 0:
         return MeshTouch(-1, none, -1, none)
     # scalars, not tuples, in the loops: numba's parallel array analysis
@@ -204,32 +240,28 @@ def nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo, gshape, gin
 
 
 @njit(**JIT_INLINE)
-def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
-                 length, width, tri, tri_face, tri_normal, glo, gshape, ginv, gptr,
-                 gtri, law,
-                 surf_mu_s, surf_mu_k, surf_mu_wet, surf_freeze, surf_wet_strength,
-                 surf_adhesion, freeze_scale, dt, roof_spring, roof_stuck, roof_face,
+def roof_contact(i, f, x, v, radius, mass, adhesion, freeze_scale, faces, mesh,
+                 surfaces, law, dt, roof_spring, roof_stuck, roof_face,
                  roof_state):  # fmt: skip
     """:data:`Contact`: f plus the roof's force (RoofLaw ``law``, the face's
-    surface arrays ``surf_*``) on particle i; keeps its stick spring, face and
-    interface. The spring is reset when the particle leaves a face or moves
-    to another one. A slip ends the stick and breaks an adhesion or freeze
-    bond; a contact at rest relative to the roof sticks again (a wet one
-    holds its wet strength again; the freeze bond's strength is the
-    surface's times the particle's ``freeze_scale``). A mesh
-    roof (``tri`` not empty): its surfaces are the faces, found through the
-    triangle grid (``glo``, ``gshape``, ``ginv``, ``gptr``, ``gtri``), and a
-    second surface adds its normal force (module docstring)."""
+    :data:`Surfaces` ``surfaces``) on particle i; keeps its stick spring,
+    face and interface. The spring is reset when the particle leaves a face
+    or moves to another one. A slip ends the stick and breaks an adhesion or
+    freeze bond; a contact at rest relative to the roof sticks again (a wet
+    one holds its wet strength again; the freeze bond's strength is the
+    surface's times the particle's ``freeze_scale``). The faces are the
+    :data:`Plates` ``faces``, or, on a mesh roof (:data:`Mesh` ``mesh`` with
+    triangles), its surfaces, found through the triangle grid, and a second
+    surface adds its normal force (module docstring)."""
     r = radius[i]
     p = row(x, i)
-    if tri.shape[0] > 0:
-        mesh = nearest_mesh_faces(p, r, tri, tri_face, tri_normal, normal, glo,
-                                  gshape, ginv, gptr, gtri)  # fmt: skip
-        touch = Touch(mesh.face, mesh.point)
-        if mesh.face2 >= 0:
-            f = add(f, second_surface_force(mesh.point2, row(v, i), r, mass[i], law))
+    if mesh.tri.shape[0] > 0:
+        hit = nearest_mesh_faces(p, r, mesh, faces.normal)
+        touch = Touch(hit.face, hit.point)
+        if hit.face2 >= 0:
+            f = add(f, second_surface_force(hit.point2, row(v, i), r, mass[i], law))
     else:
-        touch = nearest_face(p, r, origin, up, across, normal, length, width)
+        touch = nearest_face(p, r, faces)
     fc = touch.face
     if fc < 0 and roof_face[i] < 0:  # off the roof, as it was: its spring is
         return Contact(f, 0.0, (0.0, 0.0, 0.0))  # zero already (below)
@@ -238,12 +270,11 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
     roof_face[i] = fc
     if fc < 0:
         return Contact(f, 0.0, (0.0, 0.0, 0.0))
-    freeze = surf_freeze[fc] * freeze_scale[i]
-    surface = Surface(
-        surf_mu_s[fc], surf_mu_k[fc], surf_mu_wet[fc], freeze, surf_wet_strength[fc]
-    )
+    freeze = surfaces.freeze[fc] * freeze_scale[i]
+    surface = Surface(surfaces.mu_s[fc], surfaces.mu_k[fc], surfaces.mu_wet[fc],
+                      freeze, surfaces.wet_strength[fc])  # fmt: skip
     state = roof_state[i]
-    stress = surf_adhesion[fc]  # NaN: the particle's own adhesion
+    stress = surfaces.adhesion[fc]  # NaN: the particle's own adhesion
     f_a = adhesion[i] if math.isnan(stress) else stress * math.pi * r * r
     res = roof_force(
         touch.point, row(v, i), r, mass[i], f_a, roof_stuck[i] != 0, state,
@@ -260,11 +291,16 @@ def roof_contact(i, f, x, v, radius, mass, adhesion, origin, up, across, normal,
 
 
 @njit(**JIT_INLINE)
-def nearest_plate(p, r, origin, up, across, normal, length, width, plate_ptr,
-                  guard_intact):  # fmt: skip
-    """:data:`Touch` of the nearest plate of a holding guard within r of the
-    centre p, or plate -1 (a failed guard's plates no longer act). A guard's
-    plates share one plane: a centre further than r from it skips them all."""
+def nearest_plate(p, r, guards):
+    """:data:`Touch` of the nearest plate of a holding guard (:data:`Guards`)
+    within r of the centre p, or plate -1 (a failed guard's plates no longer
+    act). A guard's plates share one plane: a centre further than r from it
+    skips them all."""
+    plates = guards.plates
+    origin = plates.origin
+    normal = plates.normal
+    plate_ptr = guards.plate_ptr
+    guard_intact = guards.intact
     touch = Touch(-1, FacePoint(r, (0.0, 0.0, 0.0), False))
     for k in range(guard_intact.shape[0]):
         first = plate_ptr[k]
@@ -275,28 +311,26 @@ def nearest_plate(p, r, origin, up, across, normal, length, width, plate_ptr,
              + (p[2] - origin[first, 2]) * normal[first, 2])  # fmt: skip
         if abs(h) >= r:
             continue
-        touch = nearer_face(p, first, plate_ptr[k + 1], touch, origin, up, across,
-                            normal, length, width)  # fmt: skip
+        touch = nearer_face(p, first, plate_ptr[k + 1], touch, plates)
     return touch
 
 
 @njit(**JIT_INLINE)
-def guard_contact(i, f, x, v, radius, mass, origin, up, across, normal, length,
-                  width, plate_guard, plate_ptr, guard_intact, k, zeta,
-                  guard_force_out, guard_hit):  # fmt: skip
+def guard_contact(i, f, x, v, radius, mass, guards, k, zeta, guard_force_out,
+                  guard_hit):  # fmt: skip
     """f plus the push (physics.guards) of the nearest plate of a holding
-    guard on particle i. A particle meets one plate at a time, as it meets
-    one roof face (two guards closer than a particle is wide: the nearer
-    one pushes it). The push goes to ``guard_force_out[i]`` and its guard
-    to ``guard_hit[i]`` (-1: none), which the step sums per guard."""
-    touch = nearest_plate(row(x, i), radius[i], origin, up, across, normal, length,
-                          width, plate_ptr, guard_intact)  # fmt: skip
+    guard (:data:`Guards`) on particle i. A particle meets one plate at a
+    time, as it meets one roof face (two guards closer than a particle is
+    wide: the nearer one pushes it). The push goes to ``guard_force_out[i]``
+    and its guard to ``guard_hit[i]`` (-1: none), which the step sums per
+    guard."""
+    touch = nearest_plate(row(x, i), radius[i], guards)
     if touch.face < 0:
         guard_hit[i] = -1
         set_row(guard_force_out, i, (0.0, 0.0, 0.0))
         return f
     push = guard_force(touch.point, row(v, i), radius[i], mass[i], k, zeta)
-    guard_hit[i] = plate_guard[touch.face]
+    guard_hit[i] = guards.plate_guard[touch.face]
     set_row(guard_force_out, i, push)
     return add(f, push)
 
