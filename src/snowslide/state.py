@@ -179,8 +179,9 @@ class State:
                              "followed)", older="temperature")
     refrozen: F64 = declare("N", F8, "-", "share of the mass that is refrozen "
                             "melt")
-    water_totals: F64 = declare("4", F8, "J, kg, J, kg", "heat, runoff, runoff "
-                                "heat and melt since the start")
+    water_totals: F64 = declare("4", F8, "J, kg, J, kg", "heat come in, runoff, "
+                                "runoff heat and melt since the start (columns "
+                                "kernels.heat.TOTAL_*)")
     guard_intact: NDArray[np.bool_] = declare("G", BOOL, "-", "False once the "
                                               "guard has failed, for good",
                                               init=1, kernel=True)

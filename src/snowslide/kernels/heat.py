@@ -26,6 +26,10 @@ from snowslide.physics.thermal import (
 )
 
 SIDE_NONE, SIDE_ROOF, SIDE_AIR = 0, 1, 2
+# the columns of State.water_totals (4,): the heat come in from the air and
+# the roof [J], the water run off [kg] and its heat [J] (simulate.thermal
+# adds those two), and the melt [kg], since the start
+TOTAL_HEAT, TOTAL_RUNOFF, TOTAL_RUNOFF_HEAT, TOTAL_MELT = 0, 1, 2, 3
 
 
 @njit(**JIT)
@@ -97,7 +101,7 @@ def heat_substeps(n_sub, h, i, j, g, side, g_cell, ha, air_c, sun, ua, beneath,
     contact           : (N,) [degC] the boundary's temperature (the last step's;
                         a particle with no profile: its own)
     film, refrozen    : (N,) [kg] interface water, [-] refrozen share
-    totals            : (4,) State.water_totals (heat in, melt)
+    totals            : (4,) State.water_totals (TOTAL_HEAT, TOTAL_MELT)
     """
     n = heat.shape[0]
     for _ in range(n_sub):
@@ -135,17 +139,17 @@ def heat_substeps(n_sub, h, i, j, g, side, g_cell, ha, air_c, sun, ua, beneath,
                 for k in range(cells.shape[1]):
                     total += cells[p, k]
                 heat[p] = total
-            totals[0] += h * boundary
+            totals[TOTAL_HEAT] += h * boundary
             if melt > 0.0:  # ice at 0 degC melts at the contact: interface water
                 water = min(h * melt / L_FUSION, mass[p])
                 mass[p] -= water
                 film[p] += water
-                totals[3] += water
+                totals[TOTAL_MELT] += water
                 rest = h * melt - L_FUSION * water  # none left to melt: heat
                 cells[p, 0] += rest
                 heat[p] += rest
             liquid = max(heat[p], 0.0)
-            totals[3] += max(liquid - before, 0.0) / L_FUSION
+            totals[TOTAL_MELT] += max(liquid - before, 0.0) / L_FUSION
             froze = max(before - liquid, 0.0) / L_FUSION
             if froze > 0.0:
                 refrozen[p] = min(refrozen[p] + froze / max(mass[p], 1e-30), 1.0)

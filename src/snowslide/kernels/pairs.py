@@ -60,6 +60,10 @@ def _end(x, v, omega, radius, mass, i):
 
 # force [N] and torque [N m] summed on one particle (3-tuples)
 Load = namedtuple("Load", ["force", "torque"])
+# the columns of a bond's row of work.load_j (B, 6): the force [N] and the
+# torque [N m] on its far end j, which pass 2 gathers (kernels.step)
+LOAD_FORCE = 0  # (3)
+LOAD_TORQUE = 3  # (3)
 
 
 @njit(**JIT_INLINE)
@@ -72,11 +76,12 @@ def take_pair(b, res, load, shear, load_j):
     set_row(shear, b, res.spring)
     g0, g1, g2 = (np.float32(res.force[0]), np.float32(res.force[1]),
                   np.float32(res.force[2]))  # fmt: skip
-    load_j[b, 0], load_j[b, 1], load_j[b, 2] = -g0, -g1, -g2
+    F, T = LOAD_FORCE, LOAD_TORQUE
+    load_j[b, F], load_j[b, F + 1], load_j[b, F + 2] = -g0, -g1, -g2
     f = add(load.force, (np.float64(g0), np.float64(g1), np.float64(g2)))
     t = add(load.torque, scale(res.arm_a, res.couple))
     t0, t1, t2 = scale(res.arm_b, res.couple)
-    load_j[b, 3], load_j[b, 4], load_j[b, 5] = t0, t1, t2
+    load_j[b, T], load_j[b, T + 1], load_j[b, T + 2] = t0, t1, t2
     return Load(f, t)
 
 
@@ -87,8 +92,9 @@ def take_tau(b, force, tau, spring, load, shear, load_j):
     alike and the tile gives the torque ``tau`` = arm * couple itself."""
     set_row(shear, b, spring)
     g0, g1, g2 = np.float32(force[0]), np.float32(force[1]), np.float32(force[2])
-    load_j[b, 0], load_j[b, 1], load_j[b, 2] = -g0, -g1, -g2
-    load_j[b, 3], load_j[b, 4], load_j[b, 5] = tau
+    F, T = LOAD_FORCE, LOAD_TORQUE
+    load_j[b, F], load_j[b, F + 1], load_j[b, F + 2] = -g0, -g1, -g2
+    load_j[b, T], load_j[b, T + 1], load_j[b, T + 2] = tau
     f = add(load.force, (np.float64(g0), np.float64(g1), np.float64(g2)))
     return Load(f, add(load.torque, tau))
 

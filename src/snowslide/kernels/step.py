@@ -21,7 +21,7 @@ from snowslide._jitcache import JIT, JIT_INLINE
 from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.grid import rebuild, verlet_clearance
 from snowslide.kernels.groups import groups_moved
-from snowslide.kernels.pairs import Load, pair_pass
+from snowslide.kernels.pairs import LOAD_FORCE, LOAD_TORQUE, Load, pair_pass
 from snowslide.kernels.surfaces import (
     Guards,
     Mesh,
@@ -51,17 +51,19 @@ Finished = namedtuple("Finished", ["bad", "moved", "lo0", "lo1", "lo2", "hi0",
 @njit(**JIT_INLINE)
 def gather_far_ends(i, force, torque, in_ptr, in_bond, load_j):
     """Force and torque on particle i from pass 1 plus the bonds whose far
-    end it is (through the CSR in_ptr / in_bond, in bond order)."""
+    end it is (through the CSR in_ptr / in_bond, in bond order; the columns
+    LOAD_FORCE, LOAD_TORQUE of load_j)."""
+    F, T = LOAD_FORCE, LOAD_TORQUE
     f0, f1, f2 = force[i, 0], force[i, 1], force[i, 2]
     t0, t1, t2 = torque[i, 0], torque[i, 1], torque[i, 2]
     for q in range(in_ptr[i], in_ptr[i + 1]):
         b = np.uint64(in_bond[np.uint64(q)])  # unsigned: no negative-index fix-up
-        f0 += np.float64(load_j[b, 0])
-        f1 += np.float64(load_j[b, 1])
-        f2 += np.float64(load_j[b, 2])
-        t0 += np.float64(load_j[b, 3])
-        t1 += np.float64(load_j[b, 4])
-        t2 += np.float64(load_j[b, 5])
+        f0 += np.float64(load_j[b, F])
+        f1 += np.float64(load_j[b, F + 1])
+        f2 += np.float64(load_j[b, F + 2])
+        t0 += np.float64(load_j[b, T])
+        t1 += np.float64(load_j[b, T + 1])
+        t2 += np.float64(load_j[b, T + 2])
     return Load((f0, f1, f2), (t0, t1, t2))
 
 

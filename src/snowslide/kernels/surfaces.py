@@ -1,7 +1,9 @@
 """Per-particle contacts with the roof faces, the snow guards and the ground
 (DESIGN §4, §5, §11): pick the face or plate, call the law (physics.roof,
 physics.guards, physics.ground), keep the springs. Called by pass 2 for its
-own particle only, with arrays by keyword.
+own particle only, by keyword: the small named views (:data:`Plates`,
+:data:`Mesh`, :data:`Surfaces`, :data:`Guards`) of the Model's arrays they
+read, and one by one the arrays they write.
 
 A mesh roof (``tri`` not empty) is its flat surfaces (faces), each made of
 triangles: a particle's first surface is the one with the nearest point of a

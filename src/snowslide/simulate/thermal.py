@@ -65,6 +65,9 @@ from snowslide.kernels.heat import (
     SIDE_AIR,
     SIDE_NONE,
     SIDE_ROOF,
+    TOTAL_HEAT,
+    TOTAL_RUNOFF,
+    TOTAL_RUNOFF_HEAT,
     heat_substeps,
     lowest_neighbour,
 )
@@ -233,8 +236,8 @@ class Thermal:
         heat += _sums(to, th.L_FUSION * to_snow, len(m))
         state.roof_water += to_film
         totals = state.water_totals
-        totals[1] += float(drip.sum())
-        totals[2] += th.L_FUSION * float(drip.sum())
+        totals[TOTAL_RUNOFF] += float(drip.sum())
+        totals[TOTAL_RUNOFF_HEAT] += th.L_FUSION * float(drip.sum())
         # interface water runs down the roof, one base particle a step
         film = state.roof_water
         fc = np.where(state.roof_face >= 0, state.roof_face, 0)
@@ -248,8 +251,8 @@ class Thermal:
         off = np.where(down < 0, carry, 0.0)
         film += _sums(np.where(down >= 0, down, 0), np.where(down >= 0, carry, 0.0),
                       len(film))  # fmt: skip
-        totals[1] += float(off.sum())
-        totals[2] += th.L_FUSION * float(off.sum())
+        totals[TOTAL_RUNOFF] += float(off.sum())
+        totals[TOTAL_RUNOFF_HEAT] += th.L_FUSION * float(off.sum())
         # interface water under cold snow freezes into it. Where the particle
         # has a profile at the roof, only where the contact is below 0 C, into
         # the slab at the roof, up to its cold: at a contact at 0 C the water
@@ -335,12 +338,12 @@ class Thermal:
         in from the air and the roof [J]: constant (tests)."""
         totals = state.water_totals
         held = float(state.heat.sum()) + th.L_FUSION * float(state.roof_water.sum())
-        return held + totals[2] - totals[0]
+        return held + totals[TOTAL_RUNOFF_HEAT] - totals[TOTAL_HEAT]
 
     def water(self, state) -> float:
         """Mass in the snow, at its interface and run off [kg]: constant."""
         return float(state.snow_mass.sum() + state.roof_water.sum()) + float(
-            state.water_totals[1]
+            state.water_totals[TOTAL_RUNOFF]
         )
 
 
