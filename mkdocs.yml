@@ -55,6 +55,7 @@ nav:
       - A GPU backend (design note): gpu.md
   - The design:
       - Design: design.md
+      - Fields of the State: fields.md
       - The laws: laws.md
       - Code style: style.md
       - Development: development.md
