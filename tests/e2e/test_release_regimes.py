@@ -265,8 +265,8 @@ def test_dormer_house_lets_go_block_after_block(tmp_path):
     dormer (scenarios/gable_dormer.toml), whose south face's snow the dormer
     and its two valleys cut and hold. Nothing is off the roof at t = 0 or
     before the first release; the releases come at >= 3 distinct seconds
-    (measured: the north face whole at 5.17 h, the south face in 11 blocks
-    at 5.38 h, the dormer's last snow at 6.52 h) and the first of them takes
+    (measured: the north face whole at 5.17 h, the south face in 15 blocks
+    at 5.38 h, the dormer's last snow at 6.58 h) and the first of them takes
     less than 60 % of the snow (51 %: the north face); >= 80 % is off the
     roof at 8 h."""
     root = Path(__file__).resolve().parents[2]
