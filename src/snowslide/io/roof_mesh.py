@@ -111,21 +111,6 @@ def roof_mesh(roof: RoofGeometry) -> RoofMesh:
     )
 
 
-def write_roof_vtu(mesh: RoofMesh, path: str | Path) -> Path:
-    from snowslide.io.vtk import VTK_TRIANGLE, vtu_bytes
-
-    material, _ = mesh.material_index()
-    cells = {
-        "group": mesh.group.astype(np.int32),
-        "face": mesh.face.astype(np.int32),
-        "material": material.astype(np.int32),
-        "is_roof": mesh.is_roof.astype(np.uint8),
-    }
-    data = vtu_bytes(mesh.vertices, [(VTK_TRIANGLE, mesh.faces)], cell_data=cells)
-    write_atomic(path, lambda fh: fh.write(data))
-    return Path(path)
-
-
 def write_roof_ply(mesh: RoofMesh, path: str | Path) -> Path:
     import trimesh
 

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from snowslide.io.frames import write_atomic
+from snowslide.io.roof_mesh import RoofMesh, roof_dir
 
 VTK_VERTEX, VTK_LINE, VTK_TRIANGLE = 1, 3, 5
 
@@ -286,8 +287,21 @@ class VtkWriter:
             write_atomic(path, lambda fh, s=text: fh.write(s), binary=False)
         written = list(outputs)
         if self.roof is not None:
-            from snowslide.io.roof_mesh import roof_dir, write_roof_vtu
-
             path = roof_dir(self.run_dir) / "roof.vtu"
             written.append(write_roof_vtu(self.roof, path))
         return written
+
+
+def write_roof_vtu(mesh: RoofMesh, path: str | Path) -> Path:
+    """The roof mesh as a VTU of triangles, with each triangle's surface
+    (group), face, material index and whether it holds snow."""
+    material, _ = mesh.material_index()
+    cells = {
+        "group": mesh.group.astype(np.int32),
+        "face": mesh.face.astype(np.int32),
+        "material": material.astype(np.int32),
+        "is_roof": mesh.is_roof.astype(np.uint8),
+    }
+    data = vtu_bytes(mesh.vertices, [(VTK_TRIANGLE, mesh.faces)], cell_data=cells)
+    write_atomic(path, lambda fh: fh.write(data))
+    return Path(path)

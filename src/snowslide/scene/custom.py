@@ -6,8 +6,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from snowslide.config import Scenario
+from snowslide.scene.assemble import Scene, build_model
 from snowslide.scene.bonds import build_bonds
-from snowslide.scene.build import Scene, build_model
 from snowslide.scene.roof import build_roof
 from snowslide.state import State
 

@@ -22,6 +22,7 @@ from snowslide.config.lattice import lattice_steps
 from snowslide.config.materials import resolve_materials
 from snowslide.model import RoofSurfaces
 from snowslide.roof.guards import plate_distance
+from snowslide.scene.assemble import Scene, build_model
 from snowslide.scene.bonds import build_bonds
 from snowslide.scene.guards import build_guards
 from snowslide.scene.mesh import lay_snow, load_roof_mesh
@@ -132,9 +133,7 @@ def supported(laid, geometry, reach: float = 2.2) -> np.ndarray:
 
 
 def build_mesh_scene(scenario: Scenario):
-    """:class:`~snowslide.scene.build.Scene` of a resolved mesh-roof scenario."""
-    from snowslide.scene.build import Scene, build_model
-
+    """:class:`~snowslide.scene.assemble.Scene` of a resolved mesh-roof scenario."""
     pack = scenario.snowpack
     roof = mesh_roof(scenario)
     materials = resolve_materials(
