@@ -170,6 +170,7 @@ def one_thread():
     numba.set_num_threads(before)
 
 
+@pytest.mark.slow  # ~30 s of a quiet machine: CI's whole run stays under 15 min
 def test_cantilever_sags_at_the_viscous_beam_rate():
     """4 x 36 x 4 hcp particles of r = 3 cm: 1.8 m long, 0.20 m deep.
 

@@ -45,7 +45,11 @@ def check_strengths(lattice, density, moisture):
         assert r["ratio"] == pytest.approx(1.0, abs=SHEAR_TOLERANCE), r
 
 
-@pytest.mark.parametrize("lattice", ["hcp", "cubic"])
+# the default lattice in CI; the cubic one (not the default) behind -m slow:
+# CI's whole run must stay under 15 minutes
+@pytest.mark.parametrize(
+    "lattice", ["hcp", pytest.param("cubic", marks=pytest.mark.slow)]
+)
 def test_tension_and_basal_shear_match_the_configured_strengths(lattice):
     check_strengths(lattice, 350.0, 0.05)
 
