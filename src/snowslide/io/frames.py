@@ -202,18 +202,23 @@ def decode_frame(raw: dict[str, np.ndarray], path: str | Path) -> Frame:
         )
     frame = Frame({"t": raw["t"]}, path)
     for name in (str(k) for k in raw["fields"]):
-        if name in CONSTANT:
-            frame[name] = _constant(path, name)
-        elif name in FLAGS:
-            bits, n = raw[f"{name}_bits"], int(raw[f"{name}_n"])
-            frame[name] = np.unpackbits(bits, count=n).astype(bool)
-        elif name in FLOATS:
-            frame[name] = raw[name].astype(np.float64)
-        elif name == "fragment":
-            frame[name] = raw[name].astype(np.int32)
-        else:
-            frame[name] = raw[name]
+        frame[name] = _decoded(raw, name, path)
     return frame
+
+
+def _decoded(stored, name: str, path: str | Path) -> np.ndarray:
+    """The array ``name`` of a format-2 frame as load_frame returns it, from
+    ``stored`` (its arrays by name: a dict or the open npz)."""
+    if name in CONSTANT:
+        return _constant(path, name)
+    if name in FLAGS:
+        bits, n = stored[f"{name}_bits"], int(stored[f"{name}_n"])
+        return np.unpackbits(bits, count=n).astype(bool)
+    if name in FLOATS:
+        return stored[name].astype(np.float64)
+    if name == "fragment":
+        return stored[name].astype(np.int32)
+    return stored[name]
 
 
 def _constant(frame_file: str | Path, name: str) -> np.ndarray:
@@ -255,20 +260,8 @@ def load_arrays(path: str | Path, names: tuple[str, ...] | list[str]) -> Frame:
                     f"{', '.join(held)}; the run's output.fields chose them)"
                 )
         frame = Frame({}, path)
-        for name in names:
-            if not version_2:  # format 1: the arrays as they are
-                frame[name] = data[name]
-            elif name in CONSTANT:
-                frame[name] = _constant(path, name)
-            elif name in FLAGS:
-                bits, n = data[f"{name}_bits"], int(data[f"{name}_n"])
-                frame[name] = np.unpackbits(bits, count=n).astype(bool)
-            elif name in FLOATS:
-                frame[name] = data[name].astype(np.float64)
-            elif name == "fragment":
-                frame[name] = data[name].astype(np.int32)
-            else:
-                frame[name] = data[name]
+        for name in names:  # format 1: the arrays as they are
+            frame[name] = _decoded(data, name, path) if version_2 else data[name]
     return frame
 
 
