@@ -213,9 +213,11 @@ class Job:
                 self.frame_index += 1
                 pending = folder.drain_writes(pending, keep=2)
 
-            def fail(msg: str):
+            def fail(msg: str, last=None):
+                """RunError(msg); the summary from ``last`` (the state just
+                stepped) or the last frame written."""
                 folder.drain_writes(pending)
-                self.finish(frame, wall0, complete=False)
+                self.finish(frame if last is None else last, wall0, complete=False)
                 self.log.error(msg)
                 raise RunError(msg)
 
@@ -294,7 +296,7 @@ class Job:
         )
         if excited:
             fail(safety.self_excitation_message(
-                engine.t, engine.dt, self.auto_dt, *excited))  # fmt: skip
+                engine.t, engine.dt, self.auto_dt, *excited), frame)  # fmt: skip
         return frame
 
     def _step_to(self, target: int) -> int:
