@@ -191,6 +191,12 @@ class State:
                               "so far", kernel=True)
     guard_failed_t: F64 = declare("G", F8, "s", "time it failed; NaN while it "
                                   "holds", init=np.nan)
+    awake: NDArray[np.int8] = declare("N", I1, "-", "1 while the steps move it; "
+                                      "0 asleep (kernels.sleep)", init=1,
+                                      kernel=True, older=1)
+    quiet: NDArray[np.int32] = declare("N", I4, "-", "steps in a row it has "
+                                       "passed the sleep test", kernel=True,
+                                       older=0)
     # fmt: on
     step: int = 0
     rebuilds: int = 0

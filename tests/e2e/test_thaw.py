@@ -126,10 +126,12 @@ def test_isothermal_runs_have_no_clock():
     assert not Scenario().weather.on
 
 
-def test_thaw_resume_is_bit_for_bit(tmp_path):
+@pytest.mark.parametrize("sleep", ["false", "true"], ids=["awake", "asleep"])
+def test_thaw_resume_is_bit_for_bit(tmp_path, sleep):
     """SIGKILL in the middle of a thaw run, then resume: the frames equal an
-    uninterrupted run's, across the switches between the clocks."""
-    sets = [
+    uninterrupted run's, across the switches between the clocks; with
+    sleeping snow too (who sleeps is part of the checkpoint)."""
+    sets = ["--set", f"simulation.sleep={sleep}",
         "--set", "snowpack.nx=6", "--set", "snowpack.ny=6", "--set", "snowpack.nz=2",
         "--set", "roof.length=1.2", "--set", "roof.width=1.0",
         "--set", "roof.walls=false", "--set", "roof.cold_eave=0.65",
@@ -159,3 +161,46 @@ def test_thaw_resume_is_bit_for_bit(tmp_path):
         for key in ("t", "x", "v", "temperature", "moisture"):
             assert np.array_equal(fa[key], fb[key]), (pa.name, key)
     assert clocks == {"slow", "dynamic"}  # the resumed part switches clocks
+    steps = load_summary(cut)["particle_steps"]
+    assert (steps["awake"] < steps["all"]) == (sleep == "true")
+
+
+@pytest.fixture(scope="module")
+def sleeping_run(tmp_path_factory) -> Path:
+    """The coarse default scene with sleeping snow (kernels.sleep)."""
+    out = tmp_path_factory.mktemp("thaw") / "asleep"
+    scenario = Scenario.default().with_overrides({**COARSE, "simulation.sleep": True})
+    run(scenario, out=out)
+    return out
+
+
+@pytest.mark.parametrize("default_run", ["coarse"], indirect=True)
+def test_sleeping_snow_thaws_as_the_snow_stepped_throughout(default_run, sleeping_run):
+    """Issue 36's contract for sleeping snow, on the coarse default scene
+    against the same run with every particle stepped: the slide onset within
+    one slow step, the released mass at every slow-clock frame within 5 % of
+    the snow, the throw p95 within 5 %; and most particle-steps are saved
+    (0.28 of them taken when measured)."""
+    from snowslide.analysis.hazard import RoofInfo, hazard_figures
+
+    off, on = load_summary(default_run), load_summary(sleeping_run)
+    slow_step = Scenario.default().resolved().thermal.slow_step
+    assert abs(on["slide_onset"]["t"] - off["slide_onset"]["t"]) <= slow_step
+    total = float(load_frame(frame_paths(default_run)[0])["mass"].sum())
+    released = {}
+    for name, summary in (("off", off), ("on", on)):
+        for e in summary["timeline"]:
+            if e["clock"] == "slow":
+                released.setdefault(e["t"], {})[name] = e["released_kg"]
+    both = [v for v in released.values() if len(v) == 2]
+    assert len(both) >= 40  # the 8 h at its 600 s frames
+    for v in both:
+        assert abs(v["on"] - v["off"]) <= 0.05 * total
+    throws = []
+    for run_dir in (default_run, sleeping_run):
+        fig, _ = hazard_figures(run_dir, RoofInfo.from_run(run_dir))
+        throws.append(fig["throw_p95_m"])
+    assert throws[1] == pytest.approx(throws[0], rel=0.05)
+    steps = on["particle_steps"]
+    assert steps["awake"] < 0.5 * steps["all"]
+    assert off["particle_steps"]["awake"] == off["particle_steps"]["all"]

@@ -81,7 +81,7 @@ def test_a_checkpoint_saved_before_a_field_gets_the_declared_value():
     saved["nl_group"] = np.arange(5, dtype=np.int32)
     older = {n: s.older for n, s in st.SPECS.items() if s.older != st.REQUIRED}
     assert set(older) == {"damage", "nl_group", "nl_reach2", "heat_cells",
-                          "heat_side", "contact_c"}  # fmt: skip
+                          "heat_side", "contact_c", "awake", "quiet"}  # fmt: skip
     for name, value in older.items():
         s = _state()
         getattr(s, name)[...] = 7 if getattr(s, name).size else 0

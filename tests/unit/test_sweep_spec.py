@@ -224,3 +224,11 @@ def test_runs_that_use_no_mesh_keep_their_hash():
     assert run_key(Scenario.default()) == "81d2c2d8b2527ef0"
     mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
     assert run_key(mesh) != run_key(Scenario())
+    # sleeping snow changes the run (not bit for bit); its thresholds count
+    # only with it on
+    asleep = Scenario().with_overrides({"simulation.sleep": True})
+    assert run_key(asleep) != run_key(Scenario())
+    tighter = asleep.with_overrides({"simulation.sleep_force": 0.001})
+    assert run_key(tighter) != run_key(asleep)
+    loose = {"simulation.sleep_force": 0.001}
+    assert run_key(Scenario().with_overrides(loose)) == run_key(Scenario())

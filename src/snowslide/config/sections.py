@@ -45,6 +45,15 @@ class Simulation(_Section):
     # rather than from unloaded bonds that its weight, switched on at once,
     # would overshoot by up to 2x
     settle: bool = True
+    # sleeping snow (kernels.sleep): a particle that has stayed slower than
+    # sleep_speed, spinning slower than that at its rim and with less than
+    # sleep_force of its weight out of balance, for sleep_steps steps in a row,
+    # is not stepped until something near it moves or the slow clock's laws
+    # change (docs/performance.md: the criterion and what it costs in accuracy)
+    sleep: bool = False
+    sleep_speed: float = Field(1.0e-4, gt=0.0, le=0.1)  # [m/s]
+    sleep_force: float = Field(0.002, gt=0.0, le=0.5)  # [-] of the weight
+    sleep_steps: int = Field(10, ge=1, le=100_000)
 
     @model_validator(mode="after")
     def _dt_positive(self) -> Simulation:

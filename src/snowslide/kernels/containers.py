@@ -43,7 +43,7 @@ def _container(name: str, fields: tuple[str, ...], doc: str):
 
 
 MODEL_FIELDS = (
-    "radius mass inertia bond_ptr bond_j in_ptr in_bond "
+    "radius mass inertia bond_ptr bond_j bond_i in_ptr in_bond "
     "roof_origin roof_up roof_across roof_normal roof_length roof_width "
     "roof_tri roof_tri_face roof_tri_normal tgrid_lo tgrid_shape tgrid_ptr tgrid_tri "
     "surf_mu_s surf_mu_k surf_mu_wet surf_freeze surf_wet_strength surf_adhesion "
@@ -54,7 +54,7 @@ PARAM_FIELDS = (
     "dt gz bond_friction shear_ratio contact_k contact_zeta contact_mu "
     "contact_kt_ratio roof_k roof_zeta roof_kt_ratio mu_static mu_kinetic "
     "ground_k ground_zeta ground_mu ground_yield ground_max_dent skin "
-    "tgrid_inv_cell radius_uniform bond_softening"
+    "tgrid_inv_cell radius_uniform bond_softening sleep_speed sleep_force sleep_steps"
 ).split()
 LAW_FIELDS = (
     "k_n", "eta_n", "limit", "cohesion", "soften", "adhesion", "freeze_scale",
@@ -66,7 +66,7 @@ LAW_FIELDS = (
 STATE_FIELDS = list(KERNEL_FIELDS)
 WORK_FIELDS = (
     "force", "torque", "load_j", "guard_force", "guard_hit", "guard_broke",
-    "verlet_clear", "verlet_slack",
+    "verlet_clear", "verlet_slack", "wake",
 )  # fmt: skip
 
 KModelType, KModel = _container(
@@ -86,7 +86,8 @@ KWorkType, KWork = _container(
     WORK_FIELDS,
     "Scratch: per-particle force/torque, per-bond far-end force/torque (float32), "
     "per-particle guard force and guard, per-guard step of failure in a call, "
-    "pass 1's clearance of each Verlet row and its slack (kernels.pairs).",
+    "pass 1's clearance of each Verlet row and its slack (kernels.pairs), "
+    "the particles to wake before the next step (kernels.sleep).",
 )
 
 # Python globals keep the dynamically made classes importable by name, which
@@ -145,6 +146,7 @@ def kernel_model(model, guards_hold: bool = False) -> KModel:
         "inertia": model.inertia,
         "bond_ptr": b.ptr,
         "bond_j": b.j,
+        "bond_i": b.i,
         "in_ptr": b.in_ptr,
         "in_bond": b.in_bond,
         **{f"roof_{k}": v for k, v in roof.arrays().items()},
@@ -162,8 +164,10 @@ def kernel_model(model, guards_hold: bool = False) -> KModel:
     return KModel(*(values[f] for f in MODEL_FIELDS))
 
 
-def param_values(model, dt: float) -> dict[str, float]:
-    """The scalars of the laws of ``model`` and the step ``dt`` [s], by name."""
+def param_values(model, dt: float, sleep=None) -> dict[str, float]:
+    """The scalars of the laws of ``model``, the step ``dt`` [s] and the
+    ``sleep`` rule (simulate.engine.SleepRule: ``speed``, ``force``,
+    ``steps``; None: nothing sleeps), by name."""
     c, r, g = model.contact, model.roof_law, model.ground
     values = {
         "dt": dt,
@@ -192,13 +196,17 @@ def param_values(model, dt: float) -> dict[str, float]:
         # 1: bonds.fracture_energy is set, so a bond may soften past its peak
         # (physics.bonds.softening_law); 0: pass 1 takes the brittle law alone
         "bond_softening": float(model.bond_law.fracture_energy is not None),
+        # kernels.sleep: 0 m/s, nothing sleeps
+        "sleep_speed": 0.0 if sleep is None else sleep.speed,
+        "sleep_force": 0.0 if sleep is None else sleep.force,
+        "sleep_steps": 0.0 if sleep is None else sleep.steps,
     }
     return {f: float(values[f]) for f in PARAM_FIELDS}
 
 
-def kernel_params(model, dt: float) -> KParams:
+def kernel_params(model, dt: float, sleep=None) -> KParams:
     """The kernels' view of :func:`param_values`."""
-    values = param_values(model, dt)
+    values = param_values(model, dt, sleep)
     return KParams(*(values[f] for f in PARAM_FIELDS))
 
 
@@ -242,6 +250,7 @@ def work_arrays(n: int, n_bonds: int, n_guards: int = 0) -> dict[str, np.ndarray
         # every row evaluated, until kernels.step.advance sets them
         "verlet_clear": np.full(n, -np.inf),
         "verlet_slack": np.zeros(1),
+        "wake": np.zeros(n, dtype=np.int8),
     }
 
 

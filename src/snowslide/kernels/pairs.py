@@ -107,29 +107,63 @@ def own_bonds(i, a, load, x, v, omega, radius, mass, bond_ptr, bond_j, rest_leng
     their far ends' force and torque go to the bonds' slots (load_j,
     float32), their damage to ``damage`` where it grew. A broken bond's pair
     meets through ``contact``."""
-    sqrt_ratio = math.sqrt(shear_ratio)  # eta_s / eta_n
     for q in range(bond_ptr[i], bond_ptr[i + 1]):
-        b = np.uint64(q)  # unsigned indices skip the negative-index fix-up
-        e = _end(x, v, omega, radius, mass, np.uint64(bond_j[b]))
-        reach = min(rest_length[b], a.radius + e.radius)  # physics.contact
-        if intact[b]:
-            kn, en = np.float64(k_n[b]), np.float64(eta_n[b])  # stored float32
-            springs = BondSprings(kn, shear_ratio * kn, en, sqrt_ratio * en)
-            strength = BondStrength(np.float64(limit[b]), np.float64(cohesion[b]),
-                                    bond_friction, np.float64(soften[b]))  # fmt: skip
-            frame = bond_frame(a, e, row(shear, b))
-            step = damaged_bond_force(a, e, frame, rest_length[b], springs, strength,
-                                      dt, damage[b], soft)  # fmt: skip
-            _keep_damage(damage, b, step.damage)
-            res = step.pair
-            if not res.acting:  # broken now: from this step on the pair only touches
-                intact[b] = False
-                shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
-                res = contact_force(a, e, contact, dt, row(shear, b), reach)
-        else:
-            res = contact_force(a, e, contact, dt, row(shear, b), reach)
-        load = take_pair(b, res, load, shear, load_j)
+        load = _own_bond(
+            np.uint64(q), a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
+            bond_j=bond_j, rest_length=rest_length, k_n=k_n, eta_n=eta_n,
+            limit=limit, cohesion=cohesion, soften=soften, shear_ratio=shear_ratio,
+            bond_friction=bond_friction, contact=contact, dt=dt, shear=shear,
+            intact=intact, damage=damage, load_j=load_j, soft=soft,
+        )  # fmt: skip
     return load
+
+
+@njit(**JIT_INLINE)
+def sleeper_bonds(i, a, x, v, omega, radius, mass, bond_ptr, bond_j, rest_length,
+                  k_n, eta_n, limit, cohesion, soften, shear_ratio, bond_friction,
+                  contact, dt, shear, intact, damage, load_j, soft,
+                  awake):  # fmt: skip
+    """The bonds that particle i, asleep (kernels.sleep), owns with an awake
+    far end, as :func:`own_bonds` evaluates them: their far ends need the
+    force in their slots. The owner's share is not used (it does not move)."""
+    load = Load((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    for q in range(bond_ptr[i], bond_ptr[i + 1]):
+        b = np.uint64(q)
+        if awake[np.uint64(bond_j[b])] != 0:
+            load = _own_bond(
+                b, a, load, x=x, v=v, omega=omega, radius=radius, mass=mass,
+                bond_j=bond_j, rest_length=rest_length, k_n=k_n, eta_n=eta_n,
+                limit=limit, cohesion=cohesion, soften=soften,
+                shear_ratio=shear_ratio, bond_friction=bond_friction,
+                contact=contact, dt=dt, shear=shear, intact=intact, damage=damage,
+                load_j=load_j, soft=soft,
+            )  # fmt: skip
+
+
+@njit(**JIT_INLINE)
+def _own_bond(b, a, load, x, v, omega, radius, mass, bond_j, rest_length, k_n, eta_n,
+              limit, cohesion, soften, shear_ratio, bond_friction, contact, dt,
+              shear, intact, damage, load_j, soft):  # fmt: skip
+    """``load`` plus bond b of the owner End ``a`` (:func:`own_bonds`)."""
+    e = _end(x, v, omega, radius, mass, np.uint64(bond_j[b]))
+    reach = min(rest_length[b], a.radius + e.radius)  # physics.contact
+    if intact[b]:
+        kn, en = np.float64(k_n[b]), np.float64(eta_n[b])  # stored float32
+        springs = BondSprings(kn, shear_ratio * kn, en, math.sqrt(shear_ratio) * en)
+        strength = BondStrength(np.float64(limit[b]), np.float64(cohesion[b]),
+                                bond_friction, np.float64(soften[b]))  # fmt: skip
+        frame = bond_frame(a, e, row(shear, b))
+        step = damaged_bond_force(a, e, frame, rest_length[b], springs, strength,
+                                  dt, damage[b], soft)  # fmt: skip
+        _keep_damage(damage, b, step.damage)
+        res = step.pair
+        if not res.acting:  # broken now: from this step on the pair only touches
+            intact[b] = False
+            shear[b, 0] = shear[b, 1] = shear[b, 2] = 0.0
+            res = contact_force(a, e, contact, dt, row(shear, b), reach)
+    else:
+        res = contact_force(a, e, contact, dt, row(shear, b), reach)
+    return take_pair(b, res, load, shear, load_j)
 
 
 @njit(**JIT_INLINE)
@@ -474,9 +508,10 @@ def pair_pass(model, params, laws, state, work):
     relative rounding 6e-8, half the memory and traffic of float64);
     state.shear, intact, damage, nl_hist; work.verlet_clear of a row that touches
     (-inf: evaluated until the next build). Reads work.verlet_slack
-    (:func:`row_idle`). fastmath "contract" only fuses a * b + c into one
-    instruction: the same code runs every particle, so results do not depend
-    on the thread count.
+    (:func:`row_idle`). A particle asleep (state.awake 0, kernels.sleep)
+    evaluates only its bonds to awake far ends (:func:`sleeper_bonds`).
+    fastmath "contract" only fuses a * b + c into one instruction: the same
+    code runs every particle, so results do not depend on the thread count.
     """
     x = state.x
     v = state.v
@@ -502,6 +537,8 @@ def pair_pass(model, params, laws, state, work):
     load_j = work.load_j
     clear = work.verlet_clear
     slack = work.verlet_slack[0]
+    awake = state.awake
+    sleeping = params.sleep_speed > 0.0  # kernels.sleep: some particle may sleep
     shear_flat = shear.reshape(-1)  # (B * 3,): its rows, flat, for the tiles
     dt = params.dt
     gz = params.gz
@@ -526,10 +563,24 @@ def pair_pass(model, params, laws, state, work):
         out = tile[TILE_IN * TILE :]
         p0 = lo
         while p0 < hi:
+            if sleeping and awake[p0] == 0:  # asleep: the bonds to awake ends only
+                i = np.uint64(p0)
+                sleeper_bonds(
+                    i, _end(x, v, omega, radius, mass, i), x=x, v=v, omega=omega,
+                    radius=radius, mass=mass, bond_ptr=bond_ptr, bond_j=bond_j,
+                    rest_length=rest_length, k_n=k_n, eta_n=eta_n, limit=limit,
+                    cohesion=cohesion, soften=soften, shear_ratio=shear_ratio,
+                    bond_friction=bond_friction, contact=contact, dt=dt,
+                    shear=shear, intact=intact, damage=damage, load_j=load_j,
+                    soft=soft, awake=awake,
+                )  # fmt: skip
+                p0 += 1
+                continue
             b0 = bond_ptr[p0]
             p1 = p0 + 1  # one particle, by the scalar law, unless a tile is filled:
-            if tiled and bond_ptr[p1] - b0 <= TILE:  # with the particles whose bonds
-                while p1 < hi and bond_ptr[p1 + 1] - b0 <= TILE:  # fit in it
+            if tiled and bond_ptr[p1] - b0 <= TILE:  # with the awake particles
+                while (p1 < hi and bond_ptr[p1 + 1] - b0 <= TILE  # whose bonds fit
+                       and (not sleeping or awake[p1] != 0)):  # fmt: skip
                     p1 += 1
                 gather_tile(
                     p0, p1, buf, x=x, v=v, omega=omega, radius=radius,

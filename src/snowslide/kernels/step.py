@@ -22,6 +22,7 @@ from snowslide.kernels.chunks import chunk, chunk_count
 from snowslide.kernels.grid import rebuild, verlet_clearance
 from snowslide.kernels.groups import groups_moved
 from snowslide.kernels.pairs import LOAD_FORCE, LOAD_TORQUE, Load, pair_pass
+from snowslide.kernels.sleep import apply_wakes, count_awake, quiet_now, wake_neighbours
 from snowslide.kernels.surfaces import (
     Guards,
     Mesh,
@@ -36,10 +37,12 @@ from snowslide.physics.roof import RoofLaw
 
 STATUS_OK, STATUS_NONFINITE = 0, 1
 
-# steps taken, status, neighbour rebuilds, and the (possibly new) Verlet lists
-# and fragments of the rebuild test (a rebuild replaces the state's arrays)
+# steps taken, status, neighbour rebuilds, the (possibly new) Verlet lists
+# and fragments of the rebuild test (a rebuild replaces the state's arrays),
+# and the particle-steps taken awake (kernels.sleep; every one without it)
 Advanced = namedtuple("Advanced", ["steps", "status", "rebuilds", "nl_ptr", "nl_j",
-                                   "nl_hist", "nl_group", "nl_reach2"])  # fmt: skip
+                                   "nl_hist", "nl_group", "nl_reach2",
+                                   "awake"])  # fmt: skip
 # pass 2's count of non-finite particles and of particles that moved past the
 # rebuild limit, and the box [lo, hi] [m] of the displacements since the last
 # neighbour build (scalars, not 3-tuples: numba's parallel array analysis
@@ -92,7 +95,9 @@ def finish_pass(model, params, laws, state, work, limit2):
     """Pass 2: gather, roof, guards, ground, integrate; each particle reads
     only its own state and the bond slots, so it updates x, v, omega in
     place. Without guards their contact is skipped (the same arithmetic, bit
-    for bit, as before guards existed).
+    for bit, as before guards existed). A particle asleep (kernels.sleep) is
+    not stepped; an awake one then takes the sleep test, and falls asleep or
+    marks its neighbours to wake.
 
     A particle counts as moved when its displacement since the last neighbour
     build, less ``state.shift`` (c), exceeds sqrt(limit2). Any c is valid: two
@@ -157,6 +162,21 @@ def finish_pass(model, params, laws, state, work, limit2):
     torque = work.torque
     load_j = work.load_j
     dt = params.dt
+    awake = state.awake
+    quiet = state.quiet
+    wake = work.wake
+    nl_ptr = state.nl_ptr
+    nl_j = state.nl_j
+    intact = state.intact
+    bond_ptr = model.bond_ptr
+    bond_j = model.bond_j
+    bond_i = model.bond_i
+    skin = params.skin
+    sleep_speed = params.sleep_speed
+    sleep_force = params.sleep_force
+    sleep_steps = np.int32(params.sleep_steps)
+    sleeping = sleep_speed > 0.0
+    weight_g = abs(params.gz)
     roof_law = RoofLaw(
         params.roof_k,
         params.roof_zeta,
@@ -192,25 +212,44 @@ def finish_pass(model, params, laws, state, work, limit2):
         lo, hi = chunk(c, n_chunks, in_ptr, in_ptr, 8)
         for ii in range(lo, hi):
             i = np.uint64(ii)  # unsigned: no negative-index fix-up
-            load = gather_far_ends(i, force, torque, in_ptr, in_bond, load_j)
-            touch = roof_contact(
-                i, load.force, x=x, v=v, radius=radius, mass=mass, adhesion=adhesion,
-                freeze_scale=freeze_scale, faces=faces, mesh=mesh, surfaces=surfaces,
-                law=roof_law, dt=dt, roof_spring=roof_spring, roof_stuck=roof_stuck,
-                roof_face=roof_face, roof_state=roof_state,
-            )  # fmt: skip
-            f = touch.force
-            if has_guards:
-                f = guard_contact(
-                    i, f, x=x, v=v, radius=radius, mass=mass, guards=guards, k=roof_k,
-                    zeta=roof_zeta, guard_force_out=guard_force, guard_hit=guard_hit,
+            if not sleeping or awake[i] != 0:  # asleep: it stands still
+                load = gather_far_ends(i, force, torque, in_ptr, in_bond, load_j)
+                touch = roof_contact(
+                    i, load.force, x=x, v=v, radius=radius, mass=mass,
+                    adhesion=adhesion, freeze_scale=freeze_scale, faces=faces,
+                    mesh=mesh, surfaces=surfaces, law=roof_law, dt=dt,
+                    roof_spring=roof_spring, roof_stuck=roof_stuck,
+                    roof_face=roof_face, roof_state=roof_state,
                 )  # fmt: skip
-            f = ground_contact(
-                i, f, x=x, v=v, radius=radius, mass=mass, law=ground_law,
-                dt=dt, ground_spring=ground_spring, ground_dent=ground_dent,
-            )  # fmt: skip
-            integrate(i, f, load.torque, mass, inertia, dt, touch.drag, touch.normal,
-                      x=x, v=v, omega=omega)  # fmt: skip
+                f = touch.force
+                if has_guards:
+                    f = guard_contact(
+                        i, f, x=x, v=v, radius=radius, mass=mass, guards=guards,
+                        k=roof_k, zeta=roof_zeta, guard_force_out=guard_force,
+                        guard_hit=guard_hit,
+                    )  # fmt: skip
+                f = ground_contact(
+                    i, f, x=x, v=v, radius=radius, mass=mass, law=ground_law,
+                    dt=dt, ground_spring=ground_spring, ground_dent=ground_dent,
+                )  # fmt: skip
+                integrate(i, f, load.torque, mass, inertia, dt, touch.drag,
+                          touch.normal, x=x, v=v, omega=omega)  # fmt: skip
+                if sleeping:
+                    if quiet_now(v, omega, f, i, radius, mass[i] * weight_g,
+                                 sleep_speed, sleep_force):  # fmt: skip
+                        q = min(quiet[i] + 1, sleep_steps)
+                        quiet[i] = q
+                        if q >= sleep_steps:
+                            awake[i] = 0
+                            for a in range(3):
+                                v[i, a] = 0.0
+                                omega[i, a] = 0.0
+                    else:
+                        quiet[i] = 0
+                        wake_neighbours(
+                            i, x, radius, skin, bond_ptr, bond_j, bond_i, in_ptr,
+                            in_bond, intact, nl_ptr, nl_j, wake,
+                        )  # fmt: skip
             e0 = x[i, 0] - x_ref[i, 0]
             e1 = x[i, 1] - x_ref[i, 1]
             e2 = x[i, 2] - x_ref[i, 2]
@@ -229,8 +268,9 @@ def guard_loads(model, state, work, step):
     """The force of the snow on each guard: minus the sum of its pushes on the
     particles of this step (serial, in particle order: the same sums for any
     thread count). Keeps each guard's peak |F|; a holding guard whose |F|
-    passes its capacity fails (it stops acting from the next step) and
-    ``work.guard_broke`` gets ``step``, the step of this call it failed in."""
+    passes its capacity fails (it stops acting from the next step),
+    ``work.guard_broke`` gets ``step``, the step of this call it failed in,
+    and the particles it held are marked to wake (kernels.sleep)."""
     load = state.guard_load
     peak = state.guard_peak
     intact = state.guard_intact
@@ -238,6 +278,7 @@ def guard_loads(model, state, work, step):
     hit = work.guard_hit
     push = work.guard_force
     broke = work.guard_broke
+    wake = work.wake
     load[:] = 0.0
     for i in range(hit.shape[0]):
         g = hit[i]
@@ -250,6 +291,9 @@ def guard_loads(model, state, work, step):
         if intact[g] and mag > capacity[g]:
             intact[g] = False
             broke[g] = step
+            for i in range(hit.shape[0]):
+                if hit[i] == g:
+                    wake[i] = 1
 
 
 @njit(**JIT_INLINE)
@@ -301,17 +345,25 @@ def advance(n_steps, model, params, laws, state, work):
     """
     limit2 = rebuild_limit2(params.skin)
     rebuilds = 0
+    sleeping = params.sleep_speed > 0.0
+    # awake for the coming step: kernels.sleep's marks are applied at the end
+    # of each step, so none waits outside the State between calls
+    awake_now = count_awake(state) if sleeping else state.x.shape[0]
+    n_awake = 0
     has_guards = model.guard_capacity.shape[0] > 0
     verlet_reference(model, state, work)
     for s in range(n_steps):
+        n_awake += awake_now
         pair_pass(model, params, laws, state, work)
         done = finish_pass(model, params, laws, state, work, limit2)
         if has_guards:
             guard_loads(model, state, work, s + 1)
+        if sleeping:
+            awake_now = apply_wakes(state, work)
         if done.bad > 0:
             return Advanced(s + 1, STATUS_NONFINITE, rebuilds, state.nl_ptr,
                             state.nl_j, state.nl_hist, state.nl_group,
-                            state.nl_reach2)  # fmt: skip
+                            state.nl_reach2, n_awake)  # fmt: skip
         # the middle of the displacements' box: the smallest max |dx - c|
         c0 = 0.5 * (done.lo0 + done.hi0)
         c1 = 0.5 * (done.lo1 + done.hi1)
@@ -334,7 +386,8 @@ def advance(n_steps, model, params, laws, state, work):
                                                    done.hi0, done.hi1, done.hi2,
                                                    c0, c1, c2)  # fmt: skip
     return Advanced(n_steps, STATUS_OK, rebuilds, state.nl_ptr, state.nl_j,
-                    state.nl_hist, state.nl_group, state.nl_reach2)  # fmt: skip
+                    state.nl_hist, state.nl_group, state.nl_reach2,
+                    n_awake)  # fmt: skip
 
 
 @njit(**JIT)
@@ -342,4 +395,4 @@ def rebuild_now(model, params, state):
     """One rebuild, whatever the test says: :data:`Advanced` of no steps."""
     rebuild(model, params, state)
     return Advanced(0, STATUS_OK, 1, state.nl_ptr, state.nl_j, state.nl_hist,
-                    state.nl_group, state.nl_reach2)  # fmt: skip
+                    state.nl_group, state.nl_reach2, 0)  # fmt: skip

@@ -8,6 +8,8 @@ density or moisture.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from snowslide import analysis
@@ -18,6 +20,16 @@ from snowslide.model import Model
 from snowslide.physics.constants import LawConstants, law_constants
 from snowslide.scene import Scene
 from snowslide.state import FRAMED, State
+
+
+class SleepRule(NamedTuple):
+    """When a particle sleeps (kernels.sleep): ``steps`` steps in a row with
+    its speed and its spin's rim speed below ``speed`` [m/s] and the net force
+    on it below ``force`` times its weight."""
+
+    speed: float
+    force: float
+    steps: int
 
 
 class Engine:
@@ -36,16 +48,22 @@ class Engine:
         constants: LawConstants | None = None,
         guards_hold: bool = False,
         thaw: bool = False,
+        sleep: SleepRule | None = None,
     ) -> None:
         """``constants``: law constants to use instead of evaluating them from
         the state (a lab holds its grips' bonds unbreakable this way);
         ``guards_hold``: no snow guard fails (the quiet start); ``thaw``: the
         state's temperatures are a thermal model's, which the freeze bonds
-        follow (else, isothermal, they keep their materials' strength)."""
+        follow (else, isothermal, they keep their materials' strength);
+        ``sleep``: particles at rest sleep by this rule (kernels.sleep; None:
+        every particle is stepped)."""
         self.model, self.state, self.dt = model, state, float(dt)
         self.thaw = thaw
+        self.sleep = sleep
+        # particle-steps taken awake, and all of them, since the engine began
+        self.awake_steps = self.particle_steps = 0
         self._kmodel = kc.kernel_model(model, guards_hold=guards_hold)
-        self._kparams = kc.kernel_params(model, self.dt)
+        self._kparams = kc.kernel_params(model, self.dt, sleep)
         # scratch, by name
         self.work = kc.work_arrays(model.n, model.bonds.n, model.guards.n)
         self._kwork = kc.kernel_work(self.work)
@@ -93,12 +111,27 @@ class Engine:
         st.nl_group, st.nl_reach2 = res.nl_group, res.nl_reach2
         st.step += res.steps
         st.rebuilds += res.rebuilds
+        self.awake_steps += int(res.awake)
+        self.particle_steps += int(res.steps) * self.model.n
         broke = self.work["guard_broke"]
         if broke.size and broke.max() >= 0:
             failed = broke >= 0
             st.guard_failed_t[failed] = t0 + broke[failed] * self.dt
             broke[:] = -1
         return int(res.status)
+
+    def check_sleepers(self) -> None:
+        """After anything the kernels cannot see has changed (the laws'
+        constants, creep, glide): wake every sleeper one step short of its
+        count, so the next step tests its balance under the change and it
+        sleeps again or stays awake (kernels.sleep). Nothing without a sleep
+        rule."""
+        if self.sleep is None:
+            return
+        st = self.state
+        asleep = st.awake == 0
+        st.awake[asleep] = 1
+        st.quiet[asleep] = max(self.sleep.steps - 1, 0)
 
     def rebuild_lists(self) -> None:
         """Rebuild the Verlet lists and the rebuild test's references now
@@ -115,8 +148,9 @@ class Engine:
         self.state.time_base, self.state.step_base = float(t), self.state.step
 
     def parameters(self) -> dict[str, float]:
-        """The scalars the kernels take (law parameters, dt), by name."""
-        return kc.param_values(self.model, self.dt)
+        """The scalars the kernels take (law parameters, dt, the sleep rule),
+        by name."""
+        return kc.param_values(self.model, self.dt, self.sleep)
 
     @property
     def t(self) -> float:

@@ -35,7 +35,7 @@ from snowslide.progress import ProgressBar
 from snowslide.scene import build_scene
 from snowslide.simulate import folder, safety
 from snowslide.simulate.calls import step_to
-from snowslide.simulate.engine import Engine
+from snowslide.simulate.engine import Engine, SleepRule
 from snowslide.simulate.settle import MAX_SETTLE, settle
 from snowslide.simulate.signals import StopSignals
 from snowslide.simulate.thaw import SlowClock
@@ -75,7 +75,13 @@ class Job:
             settled = settle(model, scene.state, dt, stop)
         stop.phase, stop.polled = "while compiling the kernels", False
         stop.check()
-        self.engine = Engine(model, scene.state, dt, thaw=self.slow is not None)
+        rule = None
+        if sim.sleep:
+            rule = SleepRule(sim.sleep_speed, sim.sleep_force, sim.sleep_steps)
+        self.engine = Engine(model, scene.state, dt, thaw=self.slow is not None,
+                             sleep=rule)  # fmt: skip
+        # particle-steps awake and in all (kernels.sleep) before this process
+        self.particle_steps0 = (0, 0)
         self.engine.advance(0)  # compile (or load from cache) outside the timed loop
         if self.slow is not None:
             self.slow.attach(self.engine)
@@ -152,6 +158,8 @@ class Job:
         st.time_base, st.step_base = meta["time_base"], meta["step_base"]
         self.summary = meta["summary"]
         self.stepping = self.summary["stepping_time"]
+        steps = self.summary.get("particle_steps", {})
+        self.particle_steps0 = (steps.get("awake", 0), steps.get("all", 0))
         self.frame_index = meta["frame"] + 1
         if self.slow is not None:
             self.slow.restore(arrays, meta)
@@ -175,6 +183,11 @@ class Job:
 
     def finish(self, frame, wall0: float, complete: bool) -> None:
         st = self.engine.state
+        awake0, all0 = self.particle_steps0
+        self.summary["particle_steps"] = {
+            "awake": awake0 + self.engine.awake_steps,
+            "all": all0 + self.engine.particle_steps,
+        }
         folder.finish_summary(
             self.summary, frame, self.engine.model.n, st.step, self.engine.t,
             st.rebuilds, self.stepping, wall0, self.out, complete,

@@ -18,7 +18,10 @@ One slow step of ``dt`` seconds, with the mechanics quasi-static:
    see it slide (an event);
 4. the engine takes ``RELAX_STEPS`` dynamic steps so the pack follows its
    new rest lengths and positions (the overhang sags, the pack settles on the
-   roof); the physical clock advances by ``dt`` alone.
+   roof); the physical clock advances by ``dt`` alone. With sleeping snow
+   (kernels.sleep) the first of them tests every sleeper's balance under the
+   new laws, rest lengths and positions, and only what is out of balance, or
+   near what moves, is stepped on.
 
 The fragments (analysis.fragments: the connected components of the intact
 bonds) that the glide, the step's length (:func:`glide_step_limit`) and
@@ -288,6 +291,7 @@ def slow_step(
         engine.refresh_constants()
     creep(model, state, engine.constants, dt)
     moved = glide(model, state, engine.constants, dt, labels(state))
+    engine.check_sleepers()  # the laws, creep and glide changed: test balance
     intact0 = int(state.intact.sum())
     status = relax(engine)
     engine.set_time(t0 + dt)  # the relaxation: the quasi-static response in dt

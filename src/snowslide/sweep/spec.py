@@ -95,6 +95,11 @@ def run_key(scenario: Scenario) -> str:
     if data["roof"].get("walls") is False or data["roof"].get("shape") == "mesh":
         data["roof"].pop("walls", None)
         data["roof"].pop("overhang", None)
+    # sleeping snow (issue 36): off, the run steps as before it came, and its
+    # thresholds do nothing
+    if data["simulation"].get("sleep") is False:
+        for key in ("sleep", "sleep_speed", "sleep_force", "sleep_steps"):
+            data["simulation"].pop(key, None)
     data["physics"] = {"revision": REVISION}
     import tomli_w
 
