@@ -9,11 +9,14 @@ particles; the issue's targets: wall time <= 30 min on 2 cores, peak memory
 
     .venv/bin/python benchmarks/house_scale.py [--radius 0.03] [--hours 12]
                                                [--out DIR] [--threads 0]
+                                               [--sleep on|off]
 
 Prints the particle count, the wall time and its split between the two
-clocks, the peak resident memory per particle, the frames' bytes on disk and
-the releases. A coarser ``--radius`` gives the same house with fewer
-particles (0.075: about 20,000), to measure how the cost grows.
+clocks, the share of particle-steps taken awake (sleeping snow,
+``simulation.sleep``: on unless ``--sleep off``), the peak resident memory
+per particle, the frames' bytes on disk and the releases. A coarser
+``--radius`` gives the same house with fewer particles (0.075: about
+20,000), to measure how the cost grows.
 
     .venv/bin/python benchmarks/house_scale.py --sweep DIR [--radius R]
         [--hours H] [--pitches 30,40,50] [--materials metal,pvc]
@@ -56,7 +59,9 @@ def slope(radius: float, pitch: float) -> tuple[float, int]:
     return round(length, 6), math.ceil((length - EAVE_GAP) / dy) + 3
 
 
-def house(radius: float, hours: float, threads: int, pitch: float = PITCH) -> Scenario:
+def house(
+    radius: float, hours: float, threads: int, pitch: float = PITCH, sleep: bool = True
+) -> Scenario:
     """The house scenario at particle radius ``radius`` [m]."""
     width = HOUSE_ALONG + 2 * OVERHANG  # [m] along the eave
     length, ny = slope(radius, pitch)
@@ -71,6 +76,7 @@ def house(radius: float, hours: float, threads: int, pitch: float = PITCH) -> Sc
         "snowpack.radius": radius, "snowpack.nx": nx, "snowpack.ny": ny,
         "snowpack.nz": nz, "snowpack.eave_gap": EAVE_GAP,
         "simulation.duration": hours * 3600.0, "simulation.threads": threads,
+        "simulation.sleep": sleep,
     })  # fmt: skip
 
 
@@ -101,13 +107,14 @@ def main() -> None:
     ap.add_argument("--sweep", type=Path, default=None, metavar="DIR")
     ap.add_argument("--pitches", default="30,40,50")
     ap.add_argument("--materials", default="metal,pvc")
+    ap.add_argument("--sleep", choices=("on", "off"), default="on")
     args = ap.parse_args()
     if args.sweep is not None:
         pitches = [float(p) for p in args.pitches.split(",")]
         write_sweep(args.sweep, args.radius, args.hours, pitches,
                     args.materials.split(","))  # fmt: skip
         return
-    scenario = house(args.radius, args.hours, args.threads)
+    scenario = house(args.radius, args.hours, args.threads, sleep=args.sleep == "on")
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "house"
         t0 = time.perf_counter()
@@ -122,6 +129,9 @@ def main() -> None:
     slow_h, fast_s = s["clock"]["slow_s"] / 3600, s["clock"]["dynamic_s"]
     print(f"clocks: slow {split['slow_s']:.1f} s for {slow_h:.2f} h, "
           f"dynamic {split['dynamic_s']:.1f} s for {fast_s:.1f} s")  # fmt: skip
+    steps = s["particle_steps"]
+    print(f"sleeping {args.sleep}: {steps['awake'] / steps['all']:.3f} of "
+          f"{steps['all']:.3e} particle-steps taken awake")  # fmt: skip
     print(f"peak memory {peak / 2**20:.0f} MiB ({peak / n:.0f} B a particle; "
           f"target 1024 B plus the frames' buffer)")  # fmt: skip
     print(f"frames {s['frames']}, {frames / 2**20:.1f} MiB on disk "

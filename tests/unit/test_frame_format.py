@@ -1,4 +1,5 @@
-"""Frames in format 1 (before output.fields/precision) and 2 (issue 36 item 3).
+"""Frames in format 1 (before output.fields/precision), 2 and 3 (issue 36
+item 3: the rows that did not change since a key frame left out).
 
 Format 1 frames are written here with plain ``np.savez`` of the engine's
 arrays, as the writer of every run before format 2 did; format 2 frames by
@@ -158,7 +159,7 @@ def test_a_newer_format_is_refused_in_one_line(tmp_path):
     path.parent.mkdir()
     np.savez(path, format=np.int64(frames.FORMAT + 1), t=np.float64(0.0),
              fields=np.array(["x"]), x=np.zeros((1, 3)))  # fmt: skip
-    with pytest.raises(RunError, match="frame format 3"):
+    with pytest.raises(RunError, match=f"frame format {frames.FORMAT + 1}"):
         load_frame(path)
 
 
@@ -222,3 +223,79 @@ def test_a_missing_array_is_a_one_line_error_for_the_cli(tmp_path):
     got = load_frame(write_frame(run_folder(tmp_path, frame, fields=["x"]), 0, frame))
     with pytest.raises(RunError):  # snowslide's CLI prints RunError as one line
         got["mass"]
+
+
+def _moved(frame: dict, share: float, seed: int = 1) -> dict:
+    """``frame`` with a ``share`` of its particles moved and heated (the rest
+    at rest: asleep) and a later time."""
+    rng = np.random.default_rng(seed)
+    n = len(frame["x"])
+    move = rng.random(n) < share
+    out = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in frame.items()}
+    out["t"] = np.float64(frame["t"] + 600.0)
+    for name in ("x", "v", "omega"):
+        out[name][move] += 1e-3
+    out["temperature"][move] -= 0.01
+    return out
+
+
+def test_frames_at_rest_keep_only_what_changed_and_load_whole(tmp_path):
+    """Format 3: a frame after its key holds of x, v, omega, density,
+    moisture, temperature only the rows whose stored bits changed; it loads
+    (load_frame and load_arrays) to exactly the arrays format 2 gives, and
+    is the smaller for it: 10 % of the default scene's particles moving
+    leave about 10 % of the 48 B of floats, plus the 2 B of fragments, the
+    flags' bits and six 1/8 B row masks."""
+    first = engine_frame(*DEFAULT)
+    folder = run_folder(tmp_path, first)
+    key_path = write_frame(folder, 0, first)
+    later = _moved(first, 0.1)
+    path = write_frame(folder, 1, later)
+    with np.load(path) as raw:
+        assert int(raw["key"]) == 0 and raw["x"].shape[0] < 0.15 * DEFAULT[0]
+    whole = frames.decode_frame(frames.encode_frame(later, FRAME_FIELDS, "float32"),
+                                path)  # fmt: skip
+    got = load_frame(path)
+    for name in whole:
+        assert np.array_equal(got[name], whole[name]), name
+    part = frames.load_arrays(path, ["x", "temperature", "on_roof"])
+    assert np.array_equal(part["x"], whole["x"])
+    assert np.array_equal(part["temperature"], whole["temperature"])
+    size = path.stat().st_size / DEFAULT[0]
+    assert (
+        size
+        < 0.2 * 48 + 2 + 1 / 8 + DEFAULT[1] / DEFAULT[0] / 8 + 1 + 20 * 300 / DEFAULT[0]
+    )
+    assert size < 0.35 * key_path.stat().st_size / DEFAULT[0]
+
+
+def test_a_frame_becomes_a_key_when_most_of_it_moved_or_after_key_every(tmp_path):
+    """More than KEY_SHARE of the rows changed: the frame holds them all (a
+    key); the KEY_EVERY-th frame after a key is a key again; so a reader
+    needs two files for any frame."""
+    first = engine_frame(*SMALL)
+    folder = run_folder(tmp_path, first)
+    write_frame(folder, 0, first)
+    moved = _moved(first, 0.9)
+    with np.load(write_frame(folder, 1, moved)) as raw:
+        assert "key" not in raw.files  # nearly all moved: a key
+    keys = []
+    for i in range(2, 2 + frames.KEY_EVERY + 1):
+        with np.load(write_frame(folder, i, _moved(moved, 0.05, seed=i))) as raw:
+            keys.append(int(raw["key"]) if "key" in raw.files else i)
+    assert keys[: frames.KEY_EVERY - 1] == [1] * (frames.KEY_EVERY - 1)
+    assert keys[frames.KEY_EVERY - 1] == frames.KEY_EVERY + 1  # a new key
+    # a run writing its frames again from an earlier one starts a new key
+    with np.load(write_frame(folder, 1, _moved(moved, 0.05))) as raw:
+        assert "key" not in raw.files
+
+
+def test_a_frame_whose_key_is_gone_is_a_one_line_error(tmp_path):
+    first = engine_frame(*SMALL)
+    folder = run_folder(tmp_path, first)
+    key = write_frame(folder, 0, first)
+    path = write_frame(folder, 1, _moved(first, 0.1))
+    key.unlink()
+    with pytest.raises(RunError, match="key frame frame_00000.npz") as err:
+        load_frame(path)
+    assert "\n" not in str(err.value)

@@ -62,9 +62,18 @@ def write_json(path: str | Path, obj: Any) -> None:
 # every frame. Format 2: ``format``, ``fields`` (the keys load_frame returns)
 # and the arrays of output.fields, the floats in output.precision, the flags
 # as bits (``NAME_bits``, ``NAME_n``), radius and mass once in the run's
-# particles.npz. load_frame reads both into the same arrays: float64, bool,
-# int32 fragment labels, radius and mass supplied from particles.npz.
-FORMAT = 2
+# particles.npz. Format 3: format 2, and a frame may hold of each
+# per-particle float array only the rows that differ from its key frame
+# (``key``: that frame's index, a frame that holds every row): ``NAME_rows_bits``
+# says which rows it holds (snow at rest, asleep, keeps its rows). load_frame
+# reads every format into the same arrays: float64, bool, int32 fragment
+# labels, radius and mass supplied from particles.npz.
+FORMAT = 3
+# frames from one key frame to the next, at most; a frame with more than
+# KEY_SHARE of its floats' rows changed becomes a key itself (it would be
+# nearly as big)
+KEY_EVERY = 20
+KEY_SHARE = 0.5
 PARTICLES_FILE = "particles.npz"
 CONSTANT = ("radius", "mass")  # fixed for a run (Model): in particles.npz
 # the State's framed fields (snowslide.state) by their dtype: floats in
@@ -123,6 +132,7 @@ def write_particles(
         lambda fh: np.savez(fh, **arrays),  # type: ignore[arg-type]  # as below
     )
     _PARTICLES.pop(str(Path(run_dir) / PARTICLES_FILE), None)
+    _KEYS.pop(str(Path(run_dir).resolve()), None)  # a new run: a new key
 
 
 _PARTICLES: dict[str, tuple[tuple[int, int, int], dict[str, np.ndarray]]] = {}
@@ -171,13 +181,55 @@ def encode_frame(
     return out
 
 
+# the writer's last key frame of each run folder: (its index, its encoded
+# arrays, frames written against it)
+_KEYS: dict[str, tuple[int, dict[str, np.ndarray], int]] = {}
+
+
+def against_key(
+    encoded: dict[str, np.ndarray], index: int, key: tuple | None
+) -> tuple[dict[str, np.ndarray], tuple]:
+    """Frame ``index`` (encoded, format 3) with the rows of its per-particle
+    floats that equal the key frame's (bit for bit) left out, and the key to
+    write the next frame against. ``key``: (index, encoded arrays, frames
+    written against it) of the last key frame, or None; the frame becomes a
+    key itself when there is none, after KEY_EVERY frames, when the arrays
+    differ in shape, when more than KEY_SHARE of the rows changed, or when it
+    is not after the key (a run writing its frames again from an earlier
+    one)."""
+    names = [n for n in FLOATS if n in encoded]
+    if key is not None and key[0] < index and key[2] < KEY_EVERY:
+        k_index, k_arrays, count = key
+        if all(n in k_arrays and k_arrays[n].shape == encoded[n].shape for n in names):
+            rows = {n: _changed_rows(encoded[n], k_arrays[n]) for n in names}
+            total = sum(len(r) for r in rows.values())
+            if total and sum(int(r.sum()) for r in rows.values()) <= KEY_SHARE * total:
+                out = dict(encoded, key=np.array(k_index, dtype=np.int64))
+                for n, r in rows.items():
+                    out[n] = encoded[n][r]
+                    out[f"{n}_rows_bits"] = np.packbits(r)
+                return out, (k_index, k_arrays, count + 1)
+    return encoded, (index, encoded, 1)
+
+
+def _changed_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) bool: the rows of ``a`` whose bits differ from ``b``'s (NaN and
+    signed zeros compared as stored)."""
+    ua = a.view(np.dtype(f"u{a.dtype.itemsize}")).reshape(len(a), -1)
+    ub = b.view(np.dtype(f"u{b.dtype.itemsize}")).reshape(len(b), -1)
+    return np.any(ua != ub, axis=1)
+
+
 def write_frame(run_dir: str | Path, index: int, arrays: dict[str, np.ndarray]) -> Path:
     """Write ``frames/frame_NNNNN.npz`` atomically (uncompressed: fast to write),
-    as the run's particles.npz says (format 2), else as format 1."""
+    as the run's particles.npz says (format 3: against the last key frame this
+    process wrote in the folder, :func:`against_key`), else as format 1."""
     meta = _particles(Path(run_dir) / PARTICLES_FILE)
     if meta is not None:
         fields = [str(f) for f in meta["fields"]]
         arrays = encode_frame(arrays, fields, str(meta["precision"]))
+        where = str(Path(run_dir).resolve())
+        arrays, _KEYS[where] = against_key(arrays, index, _KEYS.get(where))
     buf = io.BytesIO()
     np.savez(buf, **arrays)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
     path = frame_path(run_dir, index)
@@ -207,18 +259,51 @@ def decode_frame(raw: dict[str, np.ndarray], path: str | Path) -> Frame:
 
 
 def _decoded(stored, name: str, path: str | Path) -> np.ndarray:
-    """The array ``name`` of a format-2 frame as load_frame returns it, from
-    ``stored`` (its arrays by name: a dict or the open npz)."""
+    """The array ``name`` of a format-2 or 3 frame as load_frame returns it,
+    from ``stored`` (its arrays by name: a dict or the open npz)."""
     if name in CONSTANT:
         return _constant(path, name)
     if name in FLAGS:
         bits, n = stored[f"{name}_bits"], int(stored[f"{name}_n"])
         return np.unpackbits(bits, count=n).astype(bool)
+    if name in FLOATS and f"{name}_rows_bits" in _names(stored):
+        full = _key_array(path, int(stored["key"]), name)
+        rows = np.unpackbits(stored[f"{name}_rows_bits"], count=len(full)).astype(bool)
+        full[rows] = stored[name]
+        return full
     if name in FLOATS:
         return stored[name].astype(np.float64)
     if name == "fragment":
         return stored[name].astype(np.int32)
     return stored[name]
+
+
+def _names(stored) -> list[str] | Any:
+    """The array names of ``stored`` (a dict or an open npz)."""
+    return stored.files if hasattr(stored, "files") else stored
+
+
+# the last key frame read: (its path, its stamp, its arrays as stored)
+_KEY_READ: list[tuple[str, tuple[int, int, int], dict[str, np.ndarray]]] = []
+
+
+def _key_array(frame_file: str | Path, index: int, name: str) -> np.ndarray:
+    """The float64 array ``name`` of key frame ``index`` of ``frame_file``'s
+    run folder (a copy), its file read once while frames against it are."""
+    where = frame_path(Path(frame_file).resolve().parent.parent, index)
+    try:
+        st = where.stat()
+        stamp = (st.st_ino, st.st_mtime_ns, st.st_size)
+        if not (_KEY_READ and _KEY_READ[0][:2] == (str(where), stamp)):
+            with np.load(where, allow_pickle=False) as data:
+                arrays = {k: data[k] for k in data.files}
+            _KEY_READ[:] = [(str(where), stamp, arrays)]
+    except (OSError, ValueError) as exc:
+        raise RunError(
+            f"{frame_file}: it holds only what changed since its key frame "
+            f"{where.name}, which is unreadable ({exc}); keep a run folder whole"
+        ) from None
+    return _KEY_READ[0][2][name].astype(np.float64)
 
 
 def _constant(frame_file: str | Path, name: str) -> np.ndarray:
