@@ -203,10 +203,10 @@ def test_sweep_plot_draws_weather_panel_when_air_varies(tmp_path):
 def test_runs_that_use_no_mesh_keep_their_hash():
     """A sweep's finished runs are found by hash: keys added later at values
     that change nothing (mesh roofs, guards, frame formats, the roof's
-    restraints) must leave the hash as it was. These were computed at the
-    laws' revision 4 (physics.REVISION: the snow cover is pressed down at
-    most its compaction depth; a change of the laws, so runs made before it
-    are run again), with the default snow at
+    restraints, sleeping snow off) must leave the hash as it was. These were
+    computed at the laws' revision 5 (physics.REVISION: drained water's heat
+    leaves the slabs that held it; a change of the laws, so runs made before
+    it are run again), with the default snow at
     the night's -4 C and the default scene the gable house. A house under the roof
     (roof.walls) changes where the snow lands, so it changes the hash; the
     roof without one keeps the hash it had."""
@@ -214,14 +214,14 @@ def test_runs_that_use_no_mesh_keep_their_hash():
     from snowslide.sweep.spec import run_key
 
     bare = {"roof.walls": False}
-    assert run_key(Scenario().with_overrides(bare)) == "f75f36a7740cbd02"
+    assert run_key(Scenario().with_overrides(bare)) == "1669d56018704c1e"
     shed = Path(__file__).resolve().parents[2] / "scenarios" / "shed.toml"
     old_default = Scenario.from_toml(shed).with_overrides(
         {**bare, "roof.cold_eave": 0.65}
     )
-    assert run_key(old_default) == "37659cb100d13f86"
-    assert run_key(Scenario()) == "0785fa1c930acfda"
-    assert run_key(Scenario.default()) == "81d2c2d8b2527ef0"
+    assert run_key(old_default) == "d8ec306d90d27d1d"
+    assert run_key(Scenario()) == "072d6b0e0717edaa"
+    assert run_key(Scenario.default()) == "18bce8fc127d4957"
     mesh = Scenario().with_overrides({"snowpack.depth": 0.2})
     assert run_key(mesh) != run_key(Scenario())
     # sleeping snow changes the run (not bit for bit); its thresholds count

@@ -150,3 +150,30 @@ def test_coleou_lesaffre_and_sturm_values():
     assert th.irreducible_water(400.0) == pytest.approx(
         0.017 + 0.057 * 517 / 400, rel=1e-6
     )
+
+
+def test_draining_water_leaves_the_slabs_that_held_it():
+    """A profiled particle (the slabs of kernels.heat) whose far slab holds
+    water and whose slabs at the roof are cold drains some of that water: the
+    heat the water takes away leaves the wet slab alone, and the cold slabs
+    keep their temperature (spread over every slab, it cooled the dry ones of
+    a wet grain step after step, to -127 degC in a 12 h house thaw). Heat
+    that comes in (water from above) is spread evenly, as before."""
+    from types import SimpleNamespace
+
+    m = np.array([1.0])
+    n_cells = 4
+    cold = th.heat_of(-2.0, 0.0, m / n_cells)[0]
+    wet = th.L_FUSION * 0.05  # 50 g of water in the far slab
+    cells = np.array([[cold, cold, cold, wet]])
+    drained = 0.5 * wet
+    state = SimpleNamespace(heat_cells=cells.copy(), heat_side=np.array([1], np.int8),
+                            heat=np.array([cells.sum() - drained]))  # fmt: skip
+    thermal = Thermal.__new__(Thermal)
+    thermal._profiles(state, np.array([1], np.int8))
+    assert np.array_equal(state.heat_cells[0, :3], cells[0, :3])
+    assert state.heat_cells[0, 3] == pytest.approx(wet - drained)
+    state.heat = np.array([state.heat_cells.sum() + 400.0])  # water from above
+    before = state.heat_cells.copy()
+    thermal._profiles(state, np.array([1], np.int8))
+    assert np.allclose(state.heat_cells - before, 100.0)

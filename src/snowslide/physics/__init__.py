@@ -8,5 +8,7 @@ from snowslide import _jitcache  # noqa: F401  (before any @njit)
 # contact's temperature (State.contact_c), not the base particle's mean. 3: a
 # particle sunk into a snow cover ploughs (physics.ground.plough_force). 4:
 # a snow cover is pressed down at most its compaction depth
-# (ground.compaction_depth), below which the ground carries the load.
-REVISION = 4
+# (ground.compaction_depth), below which the ground carries the load. 5: the
+# heat of drained water leaves the slabs that held it, and a grain that has
+# melted away exchanges no more heat (simulate.thermal).
+REVISION = 5

@@ -51,7 +51,8 @@ The explicit sub-steps (kernels.heat, compiled: the same on every processor
 kind) stay below a tenth of the thinnest slab's time constant as well.
 
 The mechanical mass stays the Model's (a departure: melt and drainage move
-mass only in the heat and water budget, State.snow_mass). Energy is
+mass only in the heat and water budget, State.snow_mass). A particle with
+less than MELTED of its ice left has melted away: it exchanges no more heat. Energy is
 conserved exactly by construction (every flux is added to one side and taken
 from the other, or counted in State.water_totals); tests check it.
 """
@@ -77,6 +78,13 @@ from snowslide.physics.roof import ADHERED, FROZEN, WET
 
 FREEZE_BELOW = -0.05  # [degC] a base colder than this is frozen to the roof
 MAX_DENSITY = 600.0  # [kg/m^3] wet settlement stops here (firn-like snow)
+
+
+# [-] of its mass: a particle with less ice left has melted away, and
+# exchanges no more heat (its last ice would take the explicit step's limit,
+# which falls with the square of the mass, to seconds: a 12 h thaw of a
+# house stalled on one melting grain, benchmarks/LOG.md 2026-12-25 13:45)
+MELTED = 0.01
 
 
 class Thermal:
@@ -151,7 +159,14 @@ class Thermal:
             return
         cfg, model = self.cfg, self.model
         air_area, roof_area, up, base, soffit, (dist, ok) = self._surfaces(state)
+        # a particle that has melted away exchanges no more heat (MELTED)
+        gone = state.snow_mass < MELTED * model.mass
         i, j = self.i[ok], self.j[ok]
+        if gone.any():
+            live = ~(gone[i] | gone[j])
+            i, j, dist = i[live], j[live], dist[live]
+            air_area = np.where(gone, 0.0, air_area)
+            roof_area = np.where(gone, 0.0, roof_area)
         vol = state.snow_mass / np.maximum(state.density, 1.0)
         k = th.sturm_conductivity(0.5 * (state.density[i] + state.density[j]))
         g = th.bond_conductance(k, 0.5 * (vol[i] + vol[j]), dist, self.lattice)
@@ -204,7 +219,9 @@ class Thermal:
     def _profiles(self, state, side) -> None:
         """Lay a particle's slabs at its temperature where what it meets
         changed (or it meets nothing); elsewhere spread over its slabs what
-        the step's other changes (drainage, refreezing) put in its enthalpy."""
+        the step's other changes (drainage, refreezing) put in its enthalpy:
+        heat that left with drained water from the slabs that held water, the
+        rest evenly."""
         cells, heat = state.heat_cells, state.heat
         n_cells = cells.shape[1]
         fresh = (side != state.heat_side) | (side == SIDE_NONE)
@@ -212,7 +229,17 @@ class Thermal:
         keep = ~fresh
         if keep.any():
             delta = heat[keep] - cells[keep].sum(axis=1)
-            cells[keep] += (delta / n_cells)[:, None]
+            kept = cells[keep]
+            # water that drained away leaves the slabs that held it (their
+            # enthalpy above ice at 0 degC), not a share of every slab: spread
+            # evenly, it cooled a wet grain's dry slabs step after step, far
+            # below any air or roof it met (benchmarks/LOG.md)
+            water = np.maximum(kept, 0.0)
+            held = water.sum(axis=1)
+            taken = np.where(delta < 0.0, np.maximum(delta, -held), 0.0)
+            share = water / np.maximum(held, 1e-300)[:, None]
+            kept += taken[:, None] * share + ((delta - taken) / n_cells)[:, None]
+            cells[keep] = kept
         state.heat_side[:] = side
 
     def _drain(self, state, base) -> None:
