@@ -210,9 +210,62 @@ def finish_pass(model, params, laws, state, work, limit2):
         guards = Guards(Plates(g_origin, g_up, g_across, g_normal, g_length, g_width),
                         plate_guard, plate_ptr, guard_intact)  # fmt: skip
         lo, hi = chunk(c, n_chunks, in_ptr, in_ptr, 8)
-        for ii in range(lo, hi):
-            i = np.uint64(ii)  # unsigned: no negative-index fix-up
-            if not sleeping or awake[i] != 0:  # asleep: it stands still
+        # two loops, so that without sleeping the loop is the one it was
+        # before sleeping existed (a test in the loop slowed it: benchmarks/LOG.md)
+        if sleeping:
+            for ii in range(lo, hi):
+                i = np.uint64(ii)  # unsigned: no negative-index fix-up
+                if awake[i] != 0:  # asleep: it stands still
+                    load = gather_far_ends(i, force, torque, in_ptr, in_bond, load_j)
+                    touch = roof_contact(
+                        i, load.force, x=x, v=v, radius=radius, mass=mass,
+                        adhesion=adhesion, freeze_scale=freeze_scale, faces=faces,
+                        mesh=mesh, surfaces=surfaces, law=roof_law, dt=dt,
+                        roof_spring=roof_spring, roof_stuck=roof_stuck,
+                        roof_face=roof_face, roof_state=roof_state,
+                    )  # fmt: skip
+                    f = touch.force
+                    if has_guards:
+                        f = guard_contact(
+                            i, f, x=x, v=v, radius=radius, mass=mass, guards=guards,
+                            k=roof_k, zeta=roof_zeta, guard_force_out=guard_force,
+                            guard_hit=guard_hit,
+                        )  # fmt: skip
+                    f = ground_contact(
+                        i, f, x=x, v=v, radius=radius, mass=mass, law=ground_law,
+                        dt=dt, ground_spring=ground_spring, ground_dent=ground_dent,
+                    )  # fmt: skip
+                    integrate(i, f, load.torque, mass, inertia, dt, touch.drag,
+                              touch.normal, x=x, v=v, omega=omega)  # fmt: skip
+                    if quiet_now(v, omega, f, i, radius, mass[i] * weight_g,
+                                 sleep_speed, sleep_force):  # fmt: skip
+                        q = min(quiet[i] + 1, sleep_steps)
+                        quiet[i] = q
+                        if q >= sleep_steps:
+                            awake[i] = 0
+                            for a in range(3):
+                                v[i, a] = 0.0
+                                omega[i, a] = 0.0
+                    else:
+                        quiet[i] = 0
+                        wake_neighbours(
+                            i, x, radius, skin, bond_ptr, bond_j, bond_i, in_ptr,
+                            in_bond, intact, nl_ptr, nl_j, wake,
+                        )  # fmt: skip
+                e0 = x[i, 0] - x_ref[i, 0]
+                e1 = x[i, 1] - x_ref[i, 1]
+                e2 = x[i, 2] - x_ref[i, 2]
+                lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
+                hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
+                d2 = (e0 - c0) ** 2 + (e1 - c1) ** 2 + (e2 - c2) ** 2
+                vs = v[i, 0] + v[i, 1] + v[i, 2]
+                if not (math.isfinite(d2) and math.isfinite(vs)):
+                    bad += 1
+                elif d2 > limit2:
+                    moved += 1
+        else:
+            for ii in range(lo, hi):
+                i = np.uint64(ii)  # unsigned: no negative-index fix-up
                 load = gather_far_ends(i, force, torque, in_ptr, in_bond, load_j)
                 touch = roof_contact(
                     i, load.force, x=x, v=v, radius=radius, mass=mass,
@@ -234,32 +287,17 @@ def finish_pass(model, params, laws, state, work, limit2):
                 )  # fmt: skip
                 integrate(i, f, load.torque, mass, inertia, dt, touch.drag,
                           touch.normal, x=x, v=v, omega=omega)  # fmt: skip
-                if sleeping:
-                    if quiet_now(v, omega, f, i, radius, mass[i] * weight_g,
-                                 sleep_speed, sleep_force):  # fmt: skip
-                        q = min(quiet[i] + 1, sleep_steps)
-                        quiet[i] = q
-                        if q >= sleep_steps:
-                            awake[i] = 0
-                            for a in range(3):
-                                v[i, a] = 0.0
-                                omega[i, a] = 0.0
-                    else:
-                        quiet[i] = 0
-                        wake_neighbours(
-                            i, x, radius, skin, bond_ptr, bond_j, bond_i, in_ptr,
-                            in_bond, intact, nl_ptr, nl_j, wake,
-                        )  # fmt: skip
-            e0 = x[i, 0] - x_ref[i, 0]
-            e1 = x[i, 1] - x_ref[i, 1]
-            e2 = x[i, 2] - x_ref[i, 2]
-            lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
-            hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
-            d2 = (e0 - c0) ** 2 + (e1 - c1) ** 2 + (e2 - c2) ** 2
-            if not (math.isfinite(d2) and math.isfinite(v[i, 0] + v[i, 1] + v[i, 2])):
-                bad += 1
-            elif d2 > limit2:
-                moved += 1
+                e0 = x[i, 0] - x_ref[i, 0]
+                e1 = x[i, 1] - x_ref[i, 1]
+                e2 = x[i, 2] - x_ref[i, 2]
+                lo0, lo1, lo2 = min(lo0, e0), min(lo1, e1), min(lo2, e2)
+                hi0, hi1, hi2 = max(hi0, e0), max(hi1, e1), max(hi2, e2)
+                d2 = (e0 - c0) ** 2 + (e1 - c1) ** 2 + (e2 - c2) ** 2
+                vs = v[i, 0] + v[i, 1] + v[i, 2]
+                if not (math.isfinite(d2) and math.isfinite(vs)):
+                    bad += 1
+                elif d2 > limit2:
+                    moved += 1
     return Finished(bad, moved, lo0, lo1, lo2, hi0, hi1, hi2)
 
 
