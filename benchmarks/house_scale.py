@@ -40,6 +40,7 @@ from pathlib import Path
 
 from snowslide.config import Scenario
 from snowslide.config.lattice import lattice_steps
+from snowslide.errors import Interrupted, RunError
 from snowslide.simulate import run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -118,7 +119,10 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "house"
         t0 = time.perf_counter()
-        s = run(scenario, out=out, force=True, progress=False)
+        try:
+            s = run(scenario, out=out, force=True, progress=False)
+        except (Interrupted, RunError) as exc:  # a stop keeps its checkpoint
+            raise SystemExit(f"house_scale: {exc}") from None
         wall = time.perf_counter() - t0
         frames = sum(p.stat().st_size for p in (out / "frames").glob("*.npz"))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # [B] Linux
